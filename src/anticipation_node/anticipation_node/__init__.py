@@ -1,0 +1,1 @@
+"""GP-LCRF human activity anticipation (thesis Ch. 6)."""
