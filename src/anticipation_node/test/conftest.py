@@ -1,0 +1,11 @@
+import pytest
+
+from anticipation_node.data_paths import default_data_dir
+
+
+@pytest.fixture
+def data_dir():
+    d = default_data_dir()
+    if not (d / "cad120").is_dir() or not (d / "utkinect").is_dir():
+        pytest.skip(f"shared data not found at {d} (set SHARED_DATA_DIR); real-data test skipped")
+    return d
