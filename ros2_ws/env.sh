@@ -1,0 +1,26 @@
+# Source this file to use the workspace:  source ros2_ws/env.sh
+# It activates the project's virtual environment and the colcon install
+# space, and keeps DDS discovery on loopback.
+_hh_ws="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+if [ ! -x "$_hh_ws/.venv/bin/python" ]; then
+  echo "ros2_ws/env.sh: no virtual environment yet; run: bash ros2_ws/setup.sh" >&2
+  return 1 2>/dev/null || exit 1
+fi
+# shellcheck disable=SC1091
+. "$_hh_ws/.venv/bin/activate"
+export AMENT_PREFIX_PATH="${AMENT_PREFIX_PATH:-$VIRTUAL_ENV}"
+if [ -f "$_hh_ws/install/setup.bash" ]; then
+  # colcon's setup scripts read unset variables; relax nounset around them.
+  _hh_nounset=$(set +o | grep nounset); set +u
+  # shellcheck disable=SC1091
+  . "$_hh_ws/install/setup.bash"
+  eval "$_hh_nounset"
+fi
+# Discovery never leaves this machine (Fast DDS multicasts on every interface otherwise).
+export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
+export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-40}"
+export RMW_IMPLEMENTATION="${RMW_IMPLEMENTATION:-rmw_fastrtps_cpp}"
+export HH_WORKSPACE="$_hh_ws"
+export HH_REPO_ROOT="$(dirname "$_hh_ws")"
+export SHARED_DATA_DIR="${SHARED_DATA_DIR:-$HH_REPO_ROOT/../shared/data}"
+unset _hh_ws _hh_nounset

@@ -1,0 +1,3 @@
+# A set of human poses (e.g. the hallucinated humans of the latest inference).
+std_msgs/Header header
+HumanPose[] humans
