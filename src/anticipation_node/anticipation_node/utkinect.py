@@ -12,18 +12,19 @@ neck (1)              ShoulderCenter (2)
 torso (2)             Spine (1)
 left shoulder (3)     ShoulderLeft (4)
 left elbow (4)        ElbowLeft (5)
-left hand (5)         HandLeft (7)
-right shoulder (6)    ShoulderRight (8)
-right elbow (7)       ElbowRight (9)
-right hand (8)        HandRight (11)
-left hip (9)          HipLeft (12)
-left knee (10)        KneeLeft (13)
-left foot (11)        FootLeft (15)
-right hip (12)        HipRight (16)
-right knee (13)       KneeRight (17)
+right shoulder (5)    ShoulderRight (8)
+right elbow (6)       ElbowRight (9)
+left hip (7)          HipLeft (12)
+left knee (8)         KneeLeft (13)
+right hip (9)         HipRight (16)
+right knee (10)       KneeRight (17)
+left hand (11)        HandLeft (7)
+right hand (12)       HandRight (11)
+left foot (13)        FootLeft (15)
 right foot (14)       FootRight (19)
 ====================  ==========================
 
+The order is that of CAD-60/CAD-120 and of ``scene_interfaces/msg/SkeletonFrame`` (JOINT_*).
 HipCenter (0), the wrists (6, 10) and the ankles (14, 18) are dropped. Frame numbers count the
 30 Hz colour stream, so the skeletons (about every second frame) are stamped ``frame / 30`` s;
 rows that repeat a frame number are dropped (the first is kept).
@@ -38,7 +39,8 @@ import numpy as np
 
 __all__ = [
     "KINECT20_NAMES", "THESIS15_NAMES", "KINECT20_TO_THESIS15", "FRAME_RATE_HZ",
-    "TORSO", "RIGHT_HAND", "LEFT_HAND", "ACTIONS",
+    "TORSO", "RIGHT_HAND", "LEFT_HAND", "RIGHT_SHOULDER", "RIGHT_ELBOW", "LEFT_SHOULDER",
+    "LEFT_ELBOW", "ACTIONS",
     "Sequence", "ActionSegment", "to_thesis15", "load_sequence", "load_action_labels",
     "load_utkinect",
 ]
@@ -49,14 +51,14 @@ KINECT20_NAMES = (
     "AnkleLeft", "FootLeft", "HipRight", "KneeRight", "AnkleRight", "FootRight",
 )
 THESIS15_NAMES = (
-    "head", "neck", "torso", "left_shoulder", "left_elbow", "left_hand", "right_shoulder",
-    "right_elbow", "right_hand", "left_hip", "left_knee", "left_foot", "right_hip", "right_knee",
+    "head", "neck", "torso", "left_shoulder", "left_elbow", "right_shoulder", "right_elbow",
+    "left_hip", "left_knee", "right_hip", "right_knee", "left_hand", "right_hand", "left_foot",
     "right_foot",
 )
-KINECT20_TO_THESIS15 = (3, 2, 1, 4, 5, 7, 8, 9, 11, 12, 13, 15, 16, 17, 19)
+KINECT20_TO_THESIS15 = (3, 2, 1, 4, 5, 8, 9, 12, 13, 16, 17, 7, 11, 15, 19)
 TORSO = 2
-LEFT_HAND = 5
-RIGHT_HAND = 8
+LEFT_SHOULDER, LEFT_ELBOW, LEFT_HAND = 3, 4, 11
+RIGHT_SHOULDER, RIGHT_ELBOW, RIGHT_HAND = 5, 6, 12
 FRAME_RATE_HZ = 30.0
 ACTIONS = ("walk", "sitDown", "standUp", "pickUp", "carry", "throw", "push", "pull",
            "waveHands", "clapHands")

@@ -44,7 +44,7 @@ def test_utkinect_real(data_dir):
     assert np.all(np.diff(s.frames) > 0)
     # the head is above the torso, which is above the feet (Kinect y is up)
     assert np.median(s.joints[:, 0, 1]) > np.median(s.joints[:, 2, 1])
-    assert np.median(s.joints[:, 2, 1]) > np.median(s.joints[:, 11, 1])
+    assert np.median(s.joints[:, 2, 1]) > np.median(s.joints[:, 13, 1])
     assert [a.action for a in s.actions][:2] == ["walk", "sitDown"]
     # s10_e01 has a "carry: NaN NaN" line that is skipped
     assert sum(len(q.actions) for q in seqs) == 199
@@ -57,6 +57,8 @@ def test_to_thesis15_mapping():
     assert np.array_equal(j15[utkinect.RIGHT_HAND], j20[11])
     assert np.array_equal(j15[utkinect.TORSO], j20[1])
     assert np.array_equal(j15[0], j20[3])
+    assert np.array_equal(j15[utkinect.LEFT_HAND], j20[7])
+    assert np.array_equal(j15[14], j20[19])
     with pytest.raises(ValueError, match="joints20"):
         utkinect.to_thesis15(np.zeros((15, 3)))
 

@@ -1,0 +1,1 @@
+"""Evaluation and benchmark programs of anticipation_node (run with python -m)."""
