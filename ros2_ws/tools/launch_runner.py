@@ -1,0 +1,260 @@
+#!/usr/bin/env python3
+"""Start the nodes of a ROS 2 YAML launch file, where ``ros2 launch`` is absent.
+
+Supports the subset of the YAML launch format this project uses:
+``arg`` (name, default), ``node`` (pkg, exec, name, namespace, param with
+``from`` files and ``name``/``value`` pairs, remap, args, ros_args, env,
+output) and the substitutions ``$(var NAME)``, ``$(env NAME)``,
+``$(env NAME DEFAULT)``, ``$(find-pkg-share PKG)`` and
+``$(find-pkg-prefix PKG)``. Executables are looked up where ``ros2 run``
+looks: ``<prefix>/lib/<pkg>/<exec>`` of the package's prefix in the ament
+index (``AMENT_PREFIX_PATH``).
+
+Each node runs in its own process group; each line it prints is prefixed
+with ``[name]``. Ctrl-C or SIGTERM (or ``--duration``) sends SIGINT to
+every node, then SIGTERM, then SIGKILL after grace periods, and waits for
+all of them: no orphans are left behind.
+
+Usage::
+
+    launch_runner.py FILE [name:=value ...] [--duration SECONDS]
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import re
+import shlex
+import signal
+import subprocess
+import sys
+import threading
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import yaml
+
+
+class LaunchError(RuntimeError):
+    """The launch file cannot be run."""
+
+
+def package_prefix(pkg: str) -> Path:
+    """Install prefix of a package, from the ament index on AMENT_PREFIX_PATH."""
+    for prefix in os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep):
+        if prefix and (Path(prefix) / 'share/ament_index/resource_index/packages' / pkg).is_file():
+            return Path(prefix)
+    raise LaunchError(f'package {pkg!r} is not in the ament index (AMENT_PREFIX_PATH); '
+                      'did you source ros2_ws/env.sh?')
+
+
+_SUBSTITUTION = re.compile(r'\$\(([a-z-]+)((?:\s+[^)\s]+)*)\)')
+
+
+def substitute(text, args: dict) -> str:
+    """Resolve the launch substitutions in a string."""
+    def one(match):
+        kind, rest = match.group(1), match.group(2).split()
+        if kind == 'var':
+            if rest[0] not in args:
+                raise LaunchError(f'undefined launch argument {rest[0]!r}')
+            return args[rest[0]]
+        if kind == 'env':
+            if rest[0] in os.environ:
+                return os.environ[rest[0]]
+            if len(rest) > 1:
+                return rest[1]
+            raise LaunchError(f'environment variable {rest[0]!r} is not set')
+        if kind == 'find-pkg-share':
+            return str(package_prefix(rest[0]) / 'share' / rest[0])
+        if kind == 'find-pkg-prefix':
+            return str(package_prefix(rest[0]))
+        raise LaunchError(f'unsupported substitution $({kind} ...)')
+    return _SUBSTITUTION.sub(one, str(text))
+
+
+@dataclass
+class NodeSpec:
+    """One node of the launch file, resolved to a command line."""
+
+    name: str
+    command: list
+    env: dict = field(default_factory=dict)
+
+
+def _yaml_value(text: str) -> str:
+    """A parameter value as ``-p name:=value`` expects it (YAML syntax)."""
+    return text if isinstance(text, str) else yaml.safe_dump(text, default_flow_style=True).strip()
+
+
+def parse_launch(path: Path, overrides: dict) -> list:
+    """Read a YAML launch file into NodeSpecs.
+
+    Parameters
+    ----------
+    path : Path
+        The ``*.launch.yaml`` file.
+    overrides : dict of str to str
+        Launch argument values given as ``name:=value``.
+    """
+    doc = yaml.safe_load(path.read_text())
+    if not isinstance(doc, dict) or not isinstance(doc.get('launch'), list):
+        raise LaunchError(f'{path}: expected a top-level "launch:" list')
+    args = {}
+    nodes = []
+    for entry in doc['launch']:
+        if not isinstance(entry, dict) or len(entry) != 1:
+            raise LaunchError(f'{path}: each launch entry must be a one-key mapping, got {entry!r}')
+        (kind, body), = entry.items()
+        if kind == 'arg':
+            name = body['name']
+            if name in overrides:
+                args[name] = overrides[name]
+            elif 'default' in body:
+                args[name] = substitute(body['default'], args)
+            else:
+                raise LaunchError(f'launch argument {name!r} has no default; pass {name}:=VALUE')
+        elif kind == 'node':
+            nodes.append(_node_spec(body, args))
+        else:
+            raise LaunchError(f'{path}: unsupported launch entry {kind!r}')
+    unknown = set(overrides) - set(args)
+    if unknown:
+        raise LaunchError(f'unknown launch arguments {sorted(unknown)}; declared: {sorted(args)}')
+    return nodes
+
+
+def _node_spec(body: dict, args: dict) -> NodeSpec:
+    pkg, exe = substitute(body['pkg'], args), substitute(body['exec'], args)
+    executable = package_prefix(pkg) / 'lib' / pkg / exe
+    if not os.access(executable, os.X_OK):
+        raise LaunchError(f'executable {exe!r} of package {pkg!r} not found at {executable}')
+    name = substitute(body.get('name', exe), args)
+    command = [str(executable)] + shlex.split(substitute(body.get('args', ''), args))
+    ros = ['-r', f'__node:={name}']
+    if 'namespace' in body:
+        ros += ['-r', f"__ns:={substitute(body['namespace'], args)}"]
+    for param in body.get('param', []):
+        if 'from' in param:
+            params_file = substitute(param['from'], args)
+            if not Path(params_file).is_file():
+                raise LaunchError(f'node {name}: parameter file {params_file} does not exist')
+            ros += ['--params-file', params_file]
+        else:
+            ros += ['-p', f"{param['name']}:={_yaml_value(substitute(param['value'], args))}"]
+    for remap in body.get('remap', []):
+        ros += ['-r', f"{substitute(remap['from'], args)}:={substitute(remap['to'], args)}"]
+    ros += shlex.split(substitute(body.get('ros_args', ''), args))
+    env = {e['name']: substitute(e['value'], args) for e in body.get('env', [])}
+    return NodeSpec(name, command + ['--ros-args'] + ros, env)
+
+
+class Runner:
+    """Run NodeSpecs as child processes and stop them together."""
+
+    def __init__(self, specs, sigint_grace_s=5.0, sigterm_grace_s=3.0):
+        self.specs = specs
+        self.sigint_grace_s = sigint_grace_s
+        self.sigterm_grace_s = sigterm_grace_s
+        self.processes = {}
+        self._threads = []
+        self._print_lock = threading.Lock()
+        self._stop = threading.Event()
+
+    def start(self):
+        """Start every node in its own process group."""
+        for spec in self.specs:
+            env = dict(os.environ, PYTHONUNBUFFERED='1', RCUTILS_COLORIZED_OUTPUT='0', **spec.env)
+            proc = subprocess.Popen(spec.command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                                    stdin=subprocess.DEVNULL, env=env, start_new_session=True)
+            self.processes[spec.name] = proc
+            self._emit('launch', f'started {spec.name} (pid {proc.pid}): {shlex.join(spec.command)}')
+            thread = threading.Thread(target=self._pump, args=(spec.name, proc), daemon=True)
+            thread.start()
+            self._threads.append(thread)
+
+    def _emit(self, name, line):
+        with self._print_lock:
+            sys.stdout.write(f'[{name}] {line}\n')
+            sys.stdout.flush()
+
+    def _pump(self, name, proc):
+        for raw in iter(proc.stdout.readline, b''):
+            self._emit(name, raw.decode(errors='replace').rstrip('\n'))
+        proc.stdout.close()
+
+    def wait(self, duration=None):
+        """Block until every node has exited, a stop is requested, or duration passes."""
+        deadline = None if duration is None else time.monotonic() + duration
+        while not self._stop.is_set():
+            if all(p.poll() is not None for p in self.processes.values()):
+                return
+            if deadline is not None and time.monotonic() >= deadline:
+                self._emit('launch', f'duration of {duration:g} s reached')
+                return
+            self._stop.wait(0.2)
+
+    def request_stop(self, *_):
+        """Signal handler: ask wait() to return."""
+        self._stop.set()
+
+    def shutdown(self) -> int:
+        """Stop every node: SIGINT, then SIGTERM, then SIGKILL; return the worst exit code."""
+        for sig, grace in ((signal.SIGINT, self.sigint_grace_s),
+                           (signal.SIGTERM, self.sigterm_grace_s), (signal.SIGKILL, 5.0)):
+            alive = {n: p for n, p in self.processes.items() if p.poll() is None}
+            if not alive:
+                break
+            for name, proc in alive.items():
+                try:
+                    os.killpg(proc.pid, sig)
+                except ProcessLookupError:
+                    pass
+            deadline = time.monotonic() + grace
+            for proc in alive.values():
+                try:
+                    proc.wait(timeout=max(0.0, deadline - time.monotonic()))
+                except subprocess.TimeoutExpired:
+                    pass
+        for thread in self._threads:
+            thread.join(timeout=2.0)
+        codes = {}
+        for name, proc in self.processes.items():
+            code = proc.wait()
+            codes[name] = code
+            # An exit on SIGINT (0), or by the signal itself, is a clean stop.
+            self._emit('launch', f'{name} exited with code {code}')
+        bad = [c for c in codes.values() if c not in (0, -signal.SIGINT, 130)]
+        return max((abs(c) for c in bad), default=0)
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+    parser.add_argument('launch_file', type=Path)
+    parser.add_argument('arguments', nargs='*', help='launch arguments as name:=value')
+    parser.add_argument('--duration', type=float, default=None,
+                        help='stop every node after this many seconds (default: run until Ctrl-C)')
+    opts = parser.parse_args(argv)
+    overrides = {}
+    for item in opts.arguments:
+        if ':=' not in item:
+            parser.error(f'launch arguments are name:=value, got {item!r}')
+        key, value = item.split(':=', 1)
+        overrides[key] = value
+    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    try:
+        specs = parse_launch(opts.launch_file, overrides)
+    except (LaunchError, OSError, KeyError, yaml.YAMLError) as exc:
+        print(f'launch_runner: {exc}', file=sys.stderr)
+        return 2
+    runner = Runner(specs)
+    signal.signal(signal.SIGINT, runner.request_stop)
+    signal.signal(signal.SIGTERM, runner.request_stop)
+    runner.start()
+    runner.wait(opts.duration)
+    return runner.shutdown()
+
+
+if __name__ == '__main__':
+    sys.exit(main())
