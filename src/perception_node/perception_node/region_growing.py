@@ -1,0 +1,430 @@
+"""Smoothness-based region growing: the over-segmentation of thesis Sec. 2.1.
+
+The thesis segments each RGB-D cloud "based on smoothness and continuity of
+surfaces" (Sec. 2.1, its ref. [73], which uses the region growing of
+Rabbani, van den Heuvel and Vosselman, "Segmentation of point clouds using
+smoothness constraint", ISPRS 2006). In that algorithm a region starts at
+the unassigned point of lowest curvature; a neighbour joins the region when
+its normal is within an angle threshold of the current point's normal, and
+joins the seed queue (so that growth continues through it) only when its
+own curvature is below a curvature threshold.
+
+Because the angle test is between two neighbours and is symmetric, the
+regions that sequential growth builds over the low-curvature ("seedable")
+points are exactly the connected components of the graph whose edges join
+neighbouring seedable points that pass the angle and continuity tests. This
+module computes them that way, in vectorised form with
+``scipy.sparse.csgraph``, and then attaches every high-curvature point to
+the region of its most parallel smooth seedable neighbour (sequential
+growth attaches it to whichever region reaches it first; we pick the best
+one, so that the result does not depend on visiting order). High-curvature
+points that no region reaches, and regions outside the size limits, are left
+unlabelled (-1), as PCL's ``RegionGrowing`` discards them.
+
+Euclidean continuity: neighbours are image neighbours (organised clouds) or
+KD-tree neighbours within a radius (unorganised clouds), and an edge also
+needs the two points closer than ``distance_threshold_m +
+distance_threshold_quadratic * r**2`` (r, range from the sensor), the
+second term following the growth of the Kinect's depth step with range.
+"""
+from __future__ import annotations
+
+import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
+from scipy.spatial import cKDTree
+
+from .normals import finite_rows, organised_normals, unorganised_normals
+
+UNLABELLED = -1
+
+
+def _norm3(dx, dy, dz):
+    return np.sqrt(dx * dx + dy * dy + dz * dz)
+
+
+def grow_regions(seedable, i, j, dot, smooth, cluster_remainder=False):
+    """Region growing on a graph of continuous neighbour pairs (Rabbani et al. 2006).
+
+    Parameters
+    ----------
+    seedable : (m,) bool
+        Nodes with a defined normal and curvature below the threshold: they
+        seed regions and propagate growth.
+    i, j : (e,) int
+        Undirected neighbour pairs that pass the Euclidean continuity test.
+    dot : (e,) float
+        Cosine of the angle between the normals of each pair (NaN where a
+        normal is undefined); ranks the regions a high-curvature node could
+        join.
+    smooth : (e,) bool
+        Pairs that also pass the normal-angle test.
+    cluster_remainder : bool
+        Give the nodes that no region reached the ids of their connected
+        components under continuity alone (curved or small objects whose
+        every point is "high curvature", e.g. a mug), instead of -1.
+
+    Returns
+    -------
+    (m,) int64
+        Region id per node (not consecutive), -1 unlabelled.
+    """
+    m = len(seedable)
+    labels = np.full(m, UNLABELLED, dtype=np.int64)
+    if m == 0:
+        return labels
+    si, sj = seedable[i], seedable[j]
+    both = si & sj & smooth
+    graph = coo_matrix((np.ones(int(both.sum()), dtype=np.int8), (i[both], j[both])), shape=(m, m))
+    _, comp = connected_components(graph, directed=False)
+    labels[seedable] = comp[seedable]
+    # Attach each high-curvature node to its most parallel seedable neighbour.
+    one = (si ^ sj) & smooth
+    node = np.where(si[one], j[one], i[one])
+    via = np.where(si[one], i[one], j[one])
+    if len(node):
+        order = np.lexsort((-dot[one], node))
+        node, via = node[order], via[order]
+        first = np.ones(len(node), dtype=bool)
+        first[1:] = node[1:] != node[:-1]
+        labels[node[first]] = labels[via[first]]
+    if cluster_remainder:
+        free = labels < 0
+        rest = free[i] & free[j]
+        graph = coo_matrix((np.ones(int(rest.sum()), dtype=np.int8), (i[rest], j[rest])),
+                           shape=(m, m))
+        _, comp = connected_components(graph, directed=False)
+        # Only nodes with at least one continuous neighbour: isolated points
+        # (invalid pixels among them) stay unlabelled.
+        linked = np.zeros(m, dtype=bool)
+        linked[i[rest]] = True
+        linked[j[rest]] = True
+        labels[linked] = m + comp[linked]
+    return labels
+
+
+def continuous_pairs(points, normals, i, j, *, distance_threshold_m,
+                     distance_threshold_quadratic, viewpoint):
+    """Keep the neighbour pairs that pass the Euclidean continuity test.
+
+    Parameters
+    ----------
+    points, normals : (m, 3) float64
+        Positions (metres) and unit normals (NaN where undefined).
+    i, j : (e,) int
+        Candidate neighbour pairs.
+    distance_threshold_m, distance_threshold_quadratic : float
+        Continuity: ``|p_i - p_j| <= d0 + d2 * r**2``, r the mean range.
+    viewpoint : (3,) float64, metres
+
+    Returns
+    -------
+    i, j, dot : (e',) arrays
+        The continuous pairs and the cosine of their normal angle.
+    """
+    pi, pj = points[i], points[j]
+    gap = _norm3(*(pi[:, a] - pj[:, a] for a in range(3)))
+    r = 0.5 * (_norm3(*(pi[:, a] - viewpoint[a] for a in range(3)))
+               + _norm3(*(pj[:, a] - viewpoint[a] for a in range(3))))
+    with np.errstate(invalid='ignore'):
+        ok = gap <= distance_threshold_m + distance_threshold_quadratic * r * r
+    i, j = i[ok], j[ok]
+    ni, nj = normals[i], normals[j]
+    dot = ni[:, 0] * nj[:, 0] + ni[:, 1] * nj[:, 1] + ni[:, 2] * nj[:, 2]
+    return i, j, dot
+
+
+def _grid_continuous_pairs(grid, normals, *, distance_threshold_m, distance_threshold_quadratic,
+                           viewpoint):
+    """Continuous 4-neighbour pairs of an (h, w) grid, by slicing instead of gathering."""
+    h, w = grid.shape[:2]
+    idx = np.arange(h * w).reshape(h, w)
+    rx, ry, rz = (grid[..., a] - viewpoint[a] for a in range(3))
+    rng = _norm3(rx, ry, rz)
+    out_i, out_j, out_dot = [], [], []
+    for a_sl, b_sl in (((slice(None), slice(None, -1)), (slice(None), slice(1, None))),
+                       ((slice(None, -1), slice(None)), (slice(1, None), slice(None)))):
+        pa, pb = grid[a_sl], grid[b_sl]
+        gap = _norm3(*(pa[..., c] - pb[..., c] for c in range(3)))
+        r = 0.5 * (rng[a_sl] + rng[b_sl])
+        with np.errstate(invalid='ignore'):
+            ok = gap <= distance_threshold_m + distance_threshold_quadratic * r * r
+        na, nb = normals[a_sl][ok], normals[b_sl][ok]
+        out_i.append(idx[a_sl][ok])
+        out_j.append(idx[b_sl][ok])
+        out_dot.append(na[:, 0] * nb[:, 0] + na[:, 1] * nb[:, 1] + na[:, 2] * nb[:, 2])
+    return np.concatenate(out_i), np.concatenate(out_j), np.concatenate(out_dot)
+
+
+def relabel_by_size(labels, min_size, max_size):
+    """Drop regions outside [min_size, max_size] points and renumber from 0.
+
+    Parameters
+    ----------
+    labels : (n,) int
+        Region ids, any non-negative ints; negative means unlabelled.
+    min_size, max_size : int
+        Size limits, points.
+
+    Returns
+    -------
+    labels : (n,) int64
+        Consecutive ids in order of each region's first point (so the result
+        is deterministic); -1 for unlabelled and dropped points.
+    n_regions : int
+    """
+    labels = np.asarray(labels)
+    out = np.full(labels.shape, UNLABELLED, dtype=np.int64)
+    ok = labels >= 0
+    if not np.any(ok):
+        return out, 0
+    ids, first, inverse, counts = np.unique(labels[ok], return_index=True, return_inverse=True,
+                                            return_counts=True)
+    keep = (counts >= min_size) & (counts <= max_size)
+    order = np.argsort(first[keep], kind='stable')
+    new_id = np.full(len(ids), UNLABELLED, dtype=np.int64)
+    new_id[np.flatnonzero(keep)[order]] = np.arange(int(keep.sum()))
+    out[ok] = new_id[inverse]
+    return out, int(keep.sum())
+
+
+class RegionGrowing:
+    """Smoothness-constraint region growing of organised or unorganised clouds.
+
+    Thesis Sec. 2.1: segments are built "based on smoothness and continuity
+    of surfaces" (ref. [73], after Rabbani et al. 2006); see the module
+    docstring for the algorithm and its vectorised form.
+
+    Parameters
+    ----------
+    angle_threshold_deg : float
+        Largest angle between the normals of two neighbours of one region,
+        degrees, in (0, 90).
+    curvature_threshold : float
+        Largest surface variation ``lambda_min / trace`` of a point that
+        propagates growth, in (0, 1/3].
+    distance_threshold_m : float
+        Euclidean continuity: neighbours farther apart than this (plus the
+        quadratic term) are not connected, metres.
+    distance_threshold_quadratic : float
+        Range-dependent part of the continuity threshold, 1/metres (the
+        Kinect's depth step grows about as 2.85e-3 r**2).
+    min_segment_size, max_segment_size : int
+        Regions with fewer or more input points are left unlabelled.
+    stride : int
+        Organised clouds: grow on every ``stride``-th row and column, then
+        give each input point the region of its grid node (if it is
+        continuous with it). 1 uses every pixel.
+    window : int
+        Organised clouds: odd side of the normal-estimation window on the
+        strided grid, pixels.
+    adaptive_range_m : float or None
+        Organised clouds: depth-dependent smoothing; beyond this range the
+        window grows in proportion to the range (see
+        :func:`~.normals.organised_normals`), metres. None: one window.
+    max_window_scale : float
+        Organised clouds: the window grows at most this many times.
+    cluster_remainder : bool
+        After growing, group the points that no region reached by
+        continuity alone (see :func:`grow_regions`).
+    voxel_size_m : float
+        Unorganised clouds: grow on the centroids of voxels of this size,
+        metres; 0 uses every point.
+    radius_m : float
+        Unorganised clouds: neighbourhood radius for normals and for
+        continuity, metres.
+    max_nn : int
+        Unorganised clouds: at most this many neighbours per point.
+
+    Attributes
+    ----------
+    labels_ : (n,) or (h, w) int64
+        Segment id per input point, consecutive from 0; -1 for NaN input,
+        high-curvature points that no region reached, and dropped regions.
+    normals_ : same shape + (3,) float64
+        Normal at each input point (its grid node's or voxel's), NaN where
+        undefined.
+    curvature_ : same shape as ``labels_``, float64
+    n_segments_ : int
+    """
+
+    def __init__(self, *, angle_threshold_deg=10.0, curvature_threshold=0.05,
+                 distance_threshold_m=0.03, distance_threshold_quadratic=0.006,
+                 min_segment_size=200, max_segment_size=10_000_000, stride=3, window=5,
+                 adaptive_range_m=1.2, max_window_scale=3.0, cluster_remainder=False,
+                 voxel_size_m=0.02, radius_m=0.06, max_nn=16):
+        self.angle_threshold_deg = angle_threshold_deg
+        self.curvature_threshold = curvature_threshold
+        self.distance_threshold_m = distance_threshold_m
+        self.distance_threshold_quadratic = distance_threshold_quadratic
+        self.min_segment_size = min_segment_size
+        self.max_segment_size = max_segment_size
+        self.stride = stride
+        self.window = window
+        self.adaptive_range_m = adaptive_range_m
+        self.max_window_scale = max_window_scale
+        self.cluster_remainder = cluster_remainder
+        self.voxel_size_m = voxel_size_m
+        self.radius_m = radius_m
+        self.max_nn = max_nn
+
+    def _check_params(self):
+        def is_int(v):
+            return isinstance(v, (int, np.integer)) and not isinstance(v, bool)
+
+        if not 0.0 < self.angle_threshold_deg < 90.0:
+            raise ValueError(f'angle_threshold_deg: expected (0, 90) degrees, '
+                             f'got {self.angle_threshold_deg!r}')
+        if not 0.0 < self.curvature_threshold <= 1.0 / 3.0:
+            raise ValueError(f'curvature_threshold: expected (0, 1/3], got {self.curvature_threshold!r}')
+        if not self.distance_threshold_m > 0.0:
+            raise ValueError(f'distance_threshold_m: expected > 0 metres, '
+                             f'got {self.distance_threshold_m!r}')
+        if not self.distance_threshold_quadratic >= 0.0:
+            raise ValueError(f'distance_threshold_quadratic: expected >= 0 per metre, '
+                             f'got {self.distance_threshold_quadratic!r}')
+        if not (is_int(self.min_segment_size) and is_int(self.max_segment_size)
+                and 1 <= self.min_segment_size <= self.max_segment_size):
+            raise ValueError(f'min_segment_size, max_segment_size: expected ints with '
+                             f'1 <= min <= max points, got {self.min_segment_size!r}, '
+                             f'{self.max_segment_size!r}')
+        if not (is_int(self.stride) and self.stride >= 1):
+            raise ValueError(f'stride: expected an int >= 1 pixels, got {self.stride!r}')
+        if not (is_int(self.window) and self.window >= 3 and self.window % 2 == 1):
+            raise ValueError(f'window: expected an odd int >= 3 pixels, got {self.window!r}')
+        if self.adaptive_range_m is not None and not self.adaptive_range_m > 0.0:
+            raise ValueError(f'adaptive_range_m: expected None or > 0 metres, '
+                             f'got {self.adaptive_range_m!r}')
+        if not self.max_window_scale >= 1.0:
+            raise ValueError(f'max_window_scale: expected >= 1, got {self.max_window_scale!r}')
+        if not self.voxel_size_m >= 0.0:
+            raise ValueError(f'voxel_size_m: expected >= 0 metres, got {self.voxel_size_m!r}')
+        if not self.radius_m > 0.0:
+            raise ValueError(f'radius_m: expected > 0 metres, got {self.radius_m!r}')
+        if not (is_int(self.max_nn) and self.max_nn >= 3):
+            raise ValueError(f'max_nn: expected an int >= 3, got {self.max_nn!r}')
+
+    def fit(self, points, viewpoint=(0.0, 0.0, 0.0)):
+        """Segment one cloud.
+
+        Parameters
+        ----------
+        points : (h, w, 3) or (n, 3) float, metres
+            Organised (image-shaped) or unorganised cloud; non-finite points
+            are ignored.
+        viewpoint : (3,) float, metres
+            Sensor position in the frame of ``points`` (normals face it; the
+            continuity threshold grows with the range from it).
+
+        Returns
+        -------
+        self
+        """
+        self._check_params()
+        points = np.asarray(points)
+        if not np.issubdtype(points.dtype, np.floating):
+            raise TypeError(f'points: expected float metres, got dtype {points.dtype}')
+        if points.ndim not in (2, 3) or points.shape[-1] != 3:
+            raise ValueError(f'points: expected (h, w, 3) or (n, 3) float metres, '
+                             f'got shape {points.shape}')
+        viewpoint = np.asarray(viewpoint, dtype=np.float64)
+        if viewpoint.shape != (3,) or not np.all(np.isfinite(viewpoint)):
+            raise ValueError(f'viewpoint: expected (3,) finite float metres, got {viewpoint!r}')
+        if points.ndim == 3:
+            self._fit_organised(points, viewpoint)
+        else:
+            self._fit_unorganised(points, viewpoint)
+        return self
+
+    def fit_predict(self, points, viewpoint=(0.0, 0.0, 0.0)):
+        """Segment one cloud and return ``labels_``."""
+        return self.fit(points, viewpoint).labels_
+
+    def _test_kwargs(self, viewpoint):
+        return dict(distance_threshold_m=self.distance_threshold_m,
+                    distance_threshold_quadratic=self.distance_threshold_quadratic,
+                    viewpoint=viewpoint)
+
+    def _finish(self, labels, shape):
+        """Apply the size limits (counted in input points) and renumber."""
+        out, n = relabel_by_size(labels.ravel(), self.min_segment_size, self.max_segment_size)
+        self.labels_ = out.reshape(shape)
+        self.n_segments_ = n
+
+    def _grow(self, curvature, i, j, dot):
+        with np.errstate(invalid='ignore'):
+            seedable = curvature <= self.curvature_threshold  # NaN compares False
+            smooth = dot >= np.cos(np.radians(self.angle_threshold_deg))
+        return grow_regions(seedable, i, j, dot, smooth, cluster_remainder=self.cluster_remainder)
+
+    def _fit_organised(self, points, viewpoint):
+        h, w, _ = points.shape
+        s = self.stride
+        grid = points[::s, ::s].astype(np.float64)
+        gh, gw = grid.shape[:2]
+        field = organised_normals(grid, window=self.window, viewpoint=viewpoint,
+                                  adaptive_range_m=self.adaptive_range_m,
+                                  max_window_scale=self.max_window_scale,
+                                  edge_threshold_m=self.distance_threshold_m,
+                                  edge_threshold_quadratic=self.distance_threshold_quadratic)
+        i, j, dot = _grid_continuous_pairs(grid, field.normals, **self._test_kwargs(viewpoint))
+        node_labels = self._grow(field.curvature.ravel(), i, j, dot)
+        node_labels = node_labels.reshape(gh, gw)
+        labels = np.full((h, w), UNLABELLED, dtype=np.int64)
+        # Each pixel inherits its grid node's region if it lies on the same
+        # surface: within the continuity threshold, grown with the stride.
+        # Done per offset inside the stride block, by slicing, not gathering.
+        r_node = _norm3(*(grid[..., a] - viewpoint[a] for a in range(3)))
+        limit = s * (self.distance_threshold_m + self.distance_threshold_quadratic * r_node ** 2)
+        for dr in range(s):
+            for dc in range(s):
+                sub = points[dr::s, dc::s]
+                sh, sw = sub.shape[:2]
+                gp = grid[:sh, :sw]
+                gap = _norm3(*(sub[..., a] - gp[..., a] for a in range(3)))
+                with np.errstate(invalid='ignore'):
+                    near = gap <= limit[:sh, :sw]  # NaN (invalid pixel or node): False
+                labels[dr::s, dc::s] = np.where(near, node_labels[:sh, :sw], UNLABELLED)
+        rows = np.minimum(np.arange(h) // s, gh - 1)
+        cols = np.minimum(np.arange(w) // s, gw - 1)
+        self.normals_ = field.normals[rows[:, None], cols[None, :]]
+        self.curvature_ = field.curvature[rows[:, None], cols[None, :]]
+        self._finish(labels, (h, w))
+
+    def _fit_unorganised(self, points, viewpoint):
+        n = len(points)
+        flat = points.astype(np.float64, copy=False)
+        valid = finite_rows(flat)
+        vidx = np.flatnonzero(valid)
+        labels = np.full(n, UNLABELLED, dtype=np.int64)
+        self.normals_ = np.full((n, 3), np.nan)
+        self.curvature_ = np.full(n, np.nan)
+        if len(vidx) < 3:
+            self._finish(labels, (n,))
+            return
+        pv = flat[vidx]
+        if self.voxel_size_m > 0.0:
+            key = np.floor((pv - pv.min(axis=0)) / self.voxel_size_m).astype(np.int64)
+            dims = key.max(axis=0) + 1
+            lin = (key[:, 0] * dims[1] + key[:, 1]) * dims[2] + key[:, 2]
+            _, voxel_of, voxel_count = np.unique(lin, return_inverse=True, return_counts=True)
+            nodes = np.stack([np.bincount(voxel_of, weights=pv[:, a]) / voxel_count
+                              for a in range(3)], axis=1)
+        else:
+            voxel_of = np.arange(len(pv))
+            nodes = pv
+        field = unorganised_normals(nodes, radius=self.radius_m, max_nn=self.max_nn,
+                                    viewpoint=viewpoint)
+        k = min(self.max_nn, len(nodes))
+        dist, nbr = cKDTree(nodes).query(nodes, k=k, distance_upper_bound=self.radius_m)
+        dist, nbr = dist.reshape(len(nodes), k), nbr.reshape(len(nodes), k)
+        src = np.broadcast_to(np.arange(len(nodes))[:, None], nbr.shape)
+        ok = np.isfinite(dist) & (nbr > src)  # each pair once; misses have nbr == len(nodes)
+        ok &= nbr < len(nodes)
+        i, j, dot = continuous_pairs(nodes, field.normals, src[ok], nbr[ok],
+                                     **self._test_kwargs(viewpoint))
+        node_labels = self._grow(field.curvature, i, j, dot)
+        labels[vidx] = node_labels[voxel_of]
+        self.normals_[vidx] = field.normals[voxel_of]
+        self.curvature_[vidx] = field.curvature[voxel_of]
+        self._finish(labels, (n,))
