@@ -1,0 +1,1 @@
+"""Evaluation, benchmark and model-building programs (``python -m ilcrf_node.evaluation.<name> --help``)."""
