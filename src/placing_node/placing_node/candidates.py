@@ -80,16 +80,26 @@ class ColumnIndex:
     def _col(self, ij):
         return ij[..., 0] * self.shape[1] + ij[..., 1]
 
-    def highest_below(self, points):
-        """Height (m) of the highest area point at or below each point's column; NaN if none."""
+    def _query(self, points):
         ij = np.floor((points[..., :2] - self.lo) / self.column).astype(np.int64)
         inside = np.all((ij >= 0) & (ij < self.shape), axis=-1)
         col = np.where(inside, self._col(np.clip(ij, 0, self.shape - 1)), -1)
-        q = col * 100.0 + (points[..., 2] - self.z_lo)
+        return col, inside, col * 100.0 + (points[..., 2] - self.z_lo)
+
+    def highest_below(self, points):
+        """Height (m) of the highest area point at or below each point in its column; NaN if none."""
+        col, inside, q = self._query(points)
         idx = np.searchsorted(self.keys, q, side='right') - 1
-        found = idx >= 0
         k = self.keys[np.clip(idx, 0, None)]
-        same = found & inside & (np.floor(k / 100.0) == col)
+        same = (idx >= 0) & inside & (np.floor(k / 100.0) == col)
+        return np.where(same, k - col * 100.0 + self.z_lo, np.nan)
+
+    def lowest_above(self, points):
+        """Height (m) of the lowest area point above each point in its column; NaN if none."""
+        col, inside, q = self._query(points)
+        idx = np.searchsorted(self.keys, q, side='right')
+        k = self.keys[np.clip(idx, 0, len(self.keys) - 1)]
+        same = (idx < len(self.keys)) & inside & (np.floor(k / 100.0) == col)
         return np.where(same, k - col * 100.0 + self.z_lo, np.nan)
 
 

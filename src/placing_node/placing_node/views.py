@@ -37,10 +37,13 @@ def kinect_sigma(depth):
 
 
 def voxel_downsample(points, voxel):
-    """Centroid of the points in each occupied voxel of size ``voxel`` metres."""
+    """Centroid of the points in each occupied voxel of size ``voxel`` metres.
+
+    The grid starts at the cloud's minimum corner, so the result moves with the cloud.
+    """
     if len(points) == 0:
         return points
-    keys = np.floor(points / voxel).astype(np.int64)
+    keys = np.floor((points - points.min(axis=0)) / voxel).astype(np.int64)
     _, inv, counts = np.unique(keys, axis=0, return_inverse=True, return_counts=True)
     out = np.zeros((len(counts), 3))
     np.add.at(out, inv.ravel(), points)

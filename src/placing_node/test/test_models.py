@@ -122,6 +122,8 @@ def test_kinect_noise_grows_with_range_and_voxel_downsample():
     out = voxel_downsample(pts, 0.01)
     assert len(out) == 2
     assert any(np.allclose(p, (0.0015, 0.0015, 0.0)) for p in out)
+    np.testing.assert_allclose(np.sort(voxel_downsample(pts + 0.0042, 0.01), axis=0),
+                               np.sort(out + 0.0042, axis=0))
 
 
 def _plane(z=0.0, half=0.2, step=0.005):

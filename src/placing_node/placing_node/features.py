@@ -1,0 +1,315 @@
+"""Stability and preferred-orientation features of candidate placements (thesis Sec. 7.4.1).
+
+For every candidate ``(R, t)`` the object cloud ``O`` is placed as
+``O' = R O + t`` and described together with the area cloud ``B`` by
+145 numbers with the thesis's settings (Fig. 7.3):
+
+* supporting contacts (12): falling distance, variance in x-y and in z,
+  three eigenvalues and two ratios of the contacts' covariance, distance of
+  the centroid of ``O'`` to the boundary of the contacts' x-y convex hull,
+  the ratio of that hull's area to the object's, and the fractions of object
+  points above and below the area;
+* caging (37): maximum heights in the 9 top-view regions of the 3x3x3 zones
+  (bounding box of ``O'`` scaled by 1.6, centre zone 1.05), the 12 distances
+  of Eq. 7.1, and the ``n_r x n_theta`` relative-height histogram, rotated so
+  that its highest cell has azimuth index 0;
+* histogram (96): ``n_z x n_rho`` point counts of ``O'`` and of ``B`` on a
+  cylinder around the centroid of ``O'``, and their ratio capped at 10.
+
+Everything is vectorised over candidates: area points are paired with the
+candidates whose neighbourhood they fall in, and per-candidate statistics are
+grouped reductions over those pairs.  Convex hulls in the x-y plane are
+represented by their support function in ``hull_directions`` directions
+(the polygon circumscribing the hull with those edge normals), which is
+exact for rotations by multiples of ``2 pi / hull_directions``.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial import ConvexHull, QhullError
+
+from placing_node.candidates import ColumnIndex
+from placing_node.clouds import check_cloud
+from placing_node.views import voxel_downsample
+
+CONTACT = slice(0, 12)
+CAGING = slice(12, 49)
+HISTOGRAM = slice(49, 145)
+GROUPS = {'contact': CONTACT, 'caging': CAGING, 'histogram': HISTOGRAM}
+
+
+@dataclass(frozen=True)
+class FeatureSettings:
+    """Feature settings; the defaults are the thesis's (145 features)."""
+
+    contact_fraction: float = 0.05
+    min_contacts: int = 3
+    contact_cell: float = 0.01
+    contact_tolerance: float = 0.01
+    cage_scale: float = 1.6
+    cage_center: float = 1.05
+    n_r: int = 4
+    n_theta: int = 4
+    n_z: int = 4
+    n_rho: int = 8
+    max_ratio: float = 10.0
+    hull_directions: int = 32
+    column: float = 0.005
+    max_object_points: int = 400
+    area_voxel: float = 0.01
+    no_contact_distance: float = 0.1
+
+    @property
+    def n_features(self):
+        return 12 + 9 + 12 + self.n_r * self.n_theta + 3 * self.n_z * self.n_rho
+
+
+def feature_names(settings=FeatureSettings()):
+    """Names of the feature columns, in order."""
+    names = ['falling_distance', 'var_xy', 'var_z', 'eig1', 'eig2', 'eig3', 'eig2_over_eig1',
+             'eig3_over_eig2', 'com_to_hull_boundary', 'hull_area_ratio', 'frac_above', 'frac_below']
+    names += [f'cage_max_height_{j}{k}' for j in range(3) for k in range(3)]
+    names += [f'cage_distance_{i}_{d}' for i in range(3) for d in ('-x', '+x', '-y', '+y')]
+    names += [f'rel_height_{r}_{a}' for r in range(settings.n_r) for a in range(settings.n_theta)]
+    for kind in ('object', 'area', 'ratio'):
+        names += [f'hist_{kind}_{z}_{p}' for z in range(settings.n_z) for p in range(settings.n_rho)]
+    return names
+
+
+def _group_reduce(ufunc, values, groups, n, fill):
+    out = np.full((n,) + values.shape[1:], fill, dtype=float)
+    ufunc.at(out, groups, values)
+    return out
+
+
+def _support(points_xy, groups, n, directions):
+    """Support function h (n, D) of each group's x-y points; -inf for empty groups."""
+    return _group_reduce(np.maximum, points_xy @ directions.T, groups, n, -np.inf)
+
+
+def _polygon_area(h, angles):
+    """Area (m^2) of the polygon {x : u_k . x <= h_k} for consecutive directions u_k."""
+    h1 = np.roll(h, -1, axis=1)
+    a, a1 = angles, np.roll(angles, -1)
+    det = np.sin(a1 - a)
+    vx = (h * np.sin(a1) - h1 * np.sin(a)) / det
+    vy = (h1 * np.cos(a) - h * np.cos(a1)) / det
+    return 0.5 * np.abs(np.sum(vx * np.roll(vy, -1, axis=1) - np.roll(vx, -1, axis=1) * vy, axis=1))
+
+
+def _hull_vertices(points):
+    try:
+        return points[ConvexHull(points).vertices]
+    except QhullError:
+        return points
+
+
+def _subsample(points, m):
+    if len(points) <= m:
+        return points
+    return points[np.linspace(0, len(points) - 1, m).astype(int)]
+
+
+def _check_poses(rotations, translations):
+    rotations = np.asarray(rotations, dtype=float)
+    translations = np.asarray(translations, dtype=float)
+    if rotations.ndim != 3 or rotations.shape[1:] != (3, 3):
+        raise ValueError(f'rotations: expected (n, 3, 3) float, got shape {rotations.shape}')
+    if translations.shape != (len(rotations), 3):
+        raise ValueError(f'translations: expected ({len(rotations)}, 3) float metres, got {translations.shape}')
+    if not (np.all(np.isfinite(rotations)) and np.all(np.isfinite(translations))):
+        raise ValueError('rotations, translations: contain NaN or infinite values')
+    return rotations, translations
+
+
+def placement_features(object_points, area_points, rotations, translations, settings=FeatureSettings()):
+    """Features of candidate placements (thesis Sec. 7.4.1).
+
+    Parameters
+    ----------
+    object_points : (n_o, 3) float64, metres, object frame
+    area_points : (n_a, 3) float64, metres, world frame (z up)
+    rotations : (n, 3, 3) float64, object-to-world rotations
+    translations : (n, 3) float64, metres
+    settings : FeatureSettings
+
+    Returns
+    -------
+    (n, settings.n_features) float64
+        145 columns with the default settings; see :func:`feature_names`.
+    """
+    object_points = check_cloud(object_points, 'object_points')
+    area_points = check_cloud(area_points, 'area_points')
+    rotations, translations = _check_poses(rotations, translations)
+    s = settings
+    obj = _subsample(object_points, s.max_object_points)
+    if s.area_voxel > 0:
+        area_points = voxel_downsample(area_points, s.area_voxel)
+    n = len(rotations)
+    placed = np.einsum('nij,pj->npi', rotations, obj) + translations[:, None, :]
+    pmin, pmax = placed.min(axis=1), placed.max(axis=1)
+    extent = np.maximum(pmax - pmin, 1e-3)
+    centroid = placed.mean(axis=1)
+    height = np.maximum(extent[:, 2], 0.005)
+    rho = np.maximum(np.linalg.norm(placed[..., :2] - centroid[:, None, :2], axis=2).max(axis=1), 1e-3)
+
+    # pair each area point with the candidates whose neighbourhood holds it
+    reach = np.maximum(3.0 * rho, 0.5 * s.cage_scale * extent[:, :2].max(axis=1))
+    zc = 0.5 * (pmin[:, 2] + pmax[:, 2])
+    zreach = np.maximum(0.5 * s.cage_scale, 0.5 * s.n_z / (s.n_z - 2)) * height
+    near = (np.all(np.abs(area_points[None, :, :2] - centroid[:, None, :2]) <= reach[:, None, None], axis=2)
+            & (np.abs(area_points[None, :, 2] - zc[:, None]) <= zreach[:, None]))
+    ci, ti = np.nonzero(near)
+    x = area_points[ti]
+
+    contact, lowest_contact = _contact_features(placed, obj, rotations, translations, area_points,
+                                                x, ci, n, pmin, extent, centroid, rho, s)
+    caging = _caging_features(placed, x, ci, n, pmin, pmax, extent, height, lowest_contact, s)
+    hist = _histogram_features(placed, x, ci, n, pmin, pmax, centroid, height, rho, s)
+    return np.concatenate([contact, caging, hist], axis=1)
+
+
+def _contact_features(placed, obj, rotations, translations, area_points, x, ci, n, pmin, extent,
+                      centroid, rho, s):
+    """12 supporting-contact features and the lowest contact point (n, 3)."""
+    # lower envelope of each placed object on an x-y grid
+    cell = s.contact_cell
+    g = np.floor((placed[..., :2] - pmin[:, None, :2]) / cell).astype(np.int64)
+    gx, gy = int(g[..., 0].max()) + 1, int(g[..., 1].max()) + 1
+    low = np.full((n, gx, gy), np.inf)
+    cand = np.repeat(np.arange(n), placed.shape[1])
+    np.minimum.at(low, (cand, g[..., 0].ravel(), g[..., 1].ravel()), placed[..., 2].ravel())
+    gt = np.floor((x[:, :2] - pmin[ci, :2]) / cell).astype(np.int64)
+    inside = np.all(gt >= 0, axis=1) & (gt[:, 0] < gx) & (gt[:, 1] < gy)
+    c = np.full(len(x), np.inf)
+    c[inside] = low[ci[inside], gt[inside, 0], gt[inside, 1]] - x[inside, 2]
+    valid = np.isfinite(c) & (c >= -s.contact_tolerance)
+    vc, vx, vd = ci[valid], x[valid], c[valid]
+    # the top 5% of the area points under the object, by vertical distance
+    order = np.lexsort((vd, vc))
+    vc, vx, vd = vc[order], vx[order], vd[order]
+    count = np.bincount(vc, minlength=n)
+    start = np.concatenate([[0], np.cumsum(count)[:-1]])
+    rank = np.arange(len(vc)) - start[vc]
+    k = np.minimum(np.maximum(s.min_contacts, np.ceil(s.contact_fraction * count)), count)
+    sel = rank < k[vc]
+    cc, cx, cd = vc[sel], vx[sel], vd[sel]
+    kk = np.maximum(np.bincount(cc, minlength=n), 1).astype(float)
+    has = np.bincount(cc, minlength=n) > 0
+
+    falling = _group_reduce(np.minimum, cd, cc, n, s.no_contact_distance)
+    mean = _group_reduce(np.add, cx, cc, n, 0.0) / kk[:, None]
+    d = cx - mean[cc]
+    var_xy = np.bincount(cc, weights=(d[:, :2] ** 2).sum(axis=1), minlength=n) / kk
+    var_z = np.bincount(cc, weights=d[:, 2] ** 2, minlength=n) / kk
+    cov = _group_reduce(np.add, d[:, :, None] * d[:, None, :], cc, n, 0.0) / kk[:, None, None]
+    eig = np.linalg.eigvalsh(cov)[:, ::-1]
+    ratio21 = eig[:, 1] / np.maximum(eig[:, 0], 1e-12)
+    ratio32 = eig[:, 2] / np.maximum(eig[:, 1], 1e-12)
+
+    angles = 2 * np.pi * np.arange(s.hull_directions) / s.hull_directions
+    dirs = np.column_stack([np.cos(angles), np.sin(angles)])
+    h_con = _support(cx[:, :2], cc, n, dirs)
+    com_dist = np.where(has, np.min(h_con - centroid[:, :2] @ dirs.T, axis=1), -rho)
+    hull = _hull_vertices(obj)
+    placed_hull = np.einsum('nij,pj->npi', rotations[:, :2, :], hull) + translations[:, None, :2]
+    h_obj = np.max(placed_hull @ dirs.T, axis=1)
+    area_ratio = np.where(has, _polygon_area(np.where(has[:, None], h_con, 0.0), angles)
+                          / np.maximum(_polygon_area(h_obj, angles), 1e-12), 0.0)
+
+    index = ColumnIndex(area_points, s.column)
+    above = np.isfinite(index.highest_below(placed)).mean(axis=1)
+    below = np.isfinite(index.lowest_above(placed)).mean(axis=1)
+
+    # the lowest contact point, centre of the relative-height cylinder
+    low_idx = np.full(n, -1)
+    if len(cc):
+        zorder = np.lexsort((-cx[:, 2], cc))
+        low_idx[cc[zorder]] = zorder  # the last write per group is its lowest point
+    lowest = np.where((low_idx >= 0)[:, None], cx[np.maximum(low_idx, 0)],
+                      np.column_stack([centroid[:, :2], pmin[:, 2]]))
+    feats = np.column_stack([falling, var_xy, var_z, eig, ratio21, ratio32, com_dist, area_ratio,
+                             above, below])
+    return feats, lowest
+
+
+def _caging_features(placed, x, ci, n, pmin, pmax, extent, height, lowest, s):
+    """37 caging features: 9 region heights, 12 distances (Eq. 7.1), relative-height histogram."""
+    centre = 0.5 * (pmin + pmax)
+    half = 0.5 * s.cage_scale * extent
+    inner = 0.5 * s.cage_center * extent
+    d = x - centre[ci]
+    inbox = np.all(np.abs(d) <= half[ci], axis=1)
+    bc, bx, bd = ci[inbox], x[inbox], d[inbox]
+    ib = inner[bc]
+    zone = (bd >= -ib).astype(np.int64) + (bd > ib)
+    zi, zj, zk = zone[:, 2], zone[:, 0], zone[:, 1]
+    bottom = centre[:, 2] - half[:, 2]
+    heights = _group_reduce(np.maximum, bx[:, 2] - bottom[bc], bc * 9 + 3 * zj + zk, 9 * n, 0.0)
+    heights = heights.reshape(n, 9)
+    # Eq. 7.1: horizontal gaps between the object and the area on the four sides, per level
+    gap_default = 0.5 * (s.cage_scale - 1.0) * extent
+    dist = np.empty((n, 3, 4))
+    for side, (axis, zsel, sign) in enumerate([(0, zj == 0, -1), (0, zj == 2, 1),
+                                               (1, zk == 0, -1), (1, zk == 2, 1)]):
+        g = bc[zsel] * 3 + zi[zsel]
+        coord = bx[zsel, axis]
+        if sign < 0:
+            far = _group_reduce(np.maximum, coord, g, 3 * n, -np.inf).reshape(n, 3)
+            gap = pmin[:, axis, None] - far
+        else:
+            far = _group_reduce(np.minimum, coord, g, 3 * n, np.inf).reshape(n, 3)
+            gap = far - pmax[:, axis, None]
+        dist[:, :, side] = np.where(np.isfinite(gap), gap, gap_default[:, axis, None])
+    # relative heights on a polar grid centred at the lowest contact
+    radius = np.maximum(np.linalg.norm(placed[..., :2] - lowest[:, None, :2], axis=2).max(axis=1), 1e-3)
+    rel = x[:, :2] - lowest[ci, :2]
+    r = np.hypot(rel[:, 0], rel[:, 1])
+    incyl = (r <= radius[ci]) & (np.abs(d[:, 2]) <= half[ci, 2])
+    yc, yr, yz = ci[incyl], r[incyl], x[incyl, 2]
+    rel = rel[incyl]
+    theta = np.arctan2(rel[:, 1], rel[:, 0])
+    top = np.full(n, -1)
+    if len(yc):
+        order = np.lexsort((yz, yc))
+        top[yc[order]] = order  # last write per group: its highest point
+    phase = np.where(top >= 0, theta[np.maximum(top, 0)], 0.0)
+    wedge = 2 * np.pi / s.n_theta
+    ia = np.floor(np.mod(theta - phase[yc] + 1e-9, 2 * np.pi) / wedge).astype(int) % s.n_theta
+    ir = np.minimum((yr / radius[yc] * s.n_r).astype(int), s.n_r - 1)
+    cells = s.n_r * s.n_theta
+    relh = _group_reduce(np.maximum, (yz - lowest[yc, 2]) / height[yc],
+                         yc * cells + ir * s.n_theta + ia, n * cells, -np.inf)
+    relh = np.where(np.isfinite(relh), relh, 0.0).reshape(n, cells)
+    return np.concatenate([heights, dist.reshape(n, 12), relh], axis=1)
+
+
+def _histogram_features(placed, x, ci, n, pmin, pmax, centroid, height, rho, s):
+    """96 histogram features: object and area counts on an n_z x n_rho cylinder, and ratios."""
+    radius = rho * s.n_rho / (s.n_rho - 2)
+    tall = height * s.n_z / (s.n_z - 2)
+    zc = 0.5 * (pmin[:, 2] + pmax[:, 2])
+    cells = s.n_z * s.n_rho
+
+    def counts(points_xy, points_z, groups):
+        c = centroid[groups]
+        r = np.hypot(points_xy[:, 0] - c[:, 0], points_xy[:, 1] - c[:, 1]) / radius[groups]
+        h = (points_z - zc[groups]) / tall[groups] + 0.5
+        ok = (r <= 1.0 + 1e-9) & (h >= -1e-9) & (h <= 1.0 + 1e-9)
+        r, h = r[ok], h[ok]
+        # a point on a bin boundary belongs to the bin nearer the cylinder's
+        # centre, so the object's own extremes fall in its n_z - 2 middle
+        # layers and n_rho - 2 inner rings (the design of Fig. 7.3(d, e))
+        ir = np.clip(np.ceil(r * s.n_rho - 1e-9).astype(np.int64) - 1, 0, s.n_rho - 1)
+        iz = np.where(h < 0.5, np.floor(h * s.n_z + 1e-9), np.ceil(h * s.n_z - 1e-9) - 1)
+        iz = np.clip(iz.astype(np.int64), 0, s.n_z - 1)
+        return np.bincount(groups[ok] * cells + iz * s.n_rho + ir,
+                           minlength=n * cells).reshape(n, cells)
+
+    cand = np.repeat(np.arange(n), placed.shape[1])
+    h_obj = counts(placed[..., :2].reshape(-1, 2), placed[..., 2].ravel(), cand).astype(float)
+    h_area = counts(x[:, :2], x[:, 2], ci).astype(float)
+    ratio = np.where(h_area > 0, np.minimum(h_obj / np.maximum(h_area, 1.0), s.max_ratio),
+                     np.where(h_obj > 0, s.max_ratio, 0.0))
+    return np.concatenate([h_obj, h_area, ratio], axis=1)
