@@ -129,7 +129,7 @@ def test_stability_features_are_invariant_under_rotation_about_z():
         # supporting contacts and relative heights: up to the 1 cm contact grid
         np.testing.assert_allclose(f1[:, 0], f0[:, 0], atol=3e-3)
         np.testing.assert_allclose(f1[:, 8], f0[:, 8], atol=0.01)
-        np.testing.assert_allclose(f1[:, 10:12], f0[:, 10:12], atol=0.05)
+        np.testing.assert_allclose(f1[:, 10:12], f0[:, 10:12], atol=0.1)  # 5 mm columns, sparse floor
         np.testing.assert_allclose(f1[:, 33:49].max(axis=1), f0[:, 33:49].max(axis=1), atol=0.15)
 
 
