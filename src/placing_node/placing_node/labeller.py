@@ -1,0 +1,133 @@
+"""Labelling placements by rigid-body simulation (thesis Sec. 7.5.1, Fig. 7.4).
+
+A placement is stable when the object, released at rest at the placement,
+stays within ``max_translation`` metres and ``max_rotation_deg`` degrees of it
+for ``duration`` seconds of simulated time.  The rotation bound lets a
+spoon settle against the wall of a pen holder ("gravity caging", Sec. 7.4.1)
+while a plate that topples from its rim fails.  To simulate many placements at
+once, ``batch`` copies of the area are laid out ``spacing`` metres apart in one
+world, each with its own copy of the object; every batch resets the object
+copies and steps the whole world together.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from placing_node.world import PhysicsWorld
+
+
+@dataclass(frozen=True)
+class LabelSettings:
+    """Stability test settings (seconds, metres, degrees) and batching."""
+
+    duration: float = 2.0
+    max_translation: float = 0.03
+    max_rotation_deg: float = 30.0
+    check_every: int = 8
+    max_penetration: float = 0.003
+    batch: int = 32
+    spacing: float = 4.0
+    time_step: float = 1.0 / 240.0
+
+
+class StabilityLabeller:
+    """Simulate placements of one object in one area.
+
+    Parameters
+    ----------
+    object_model, area_model : catalog.ShapeModel
+    settings : LabelSettings
+    """
+
+    def __init__(self, object_model, area_model, settings=LabelSettings()):
+        if object_model.mass <= 0:
+            raise ValueError(f'object_model: expected a dynamic model (mass > 0 kg), got {object_model.mass}')
+        self.settings = settings
+        self.world = PhysicsWorld(time_step=settings.time_step)
+        k = settings.batch
+        side = int(np.ceil(np.sqrt(k)))
+        self.offsets = np.array([(settings.spacing * (i % side), settings.spacing * (i // side), 0.0)
+                                 for i in range(k)])
+        self.areas = [self.world.add(area_model, position=o) for o in self.offsets]
+        self.objects = [self.world.add(object_model, position=o + (0, 0, 50.0)) for o in self.offsets]
+
+    def close(self):
+        self.world.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def _park(self, j):
+        self.world.set_pose(self.objects[j], self.offsets[j] + (0, 0, 50.0 + j), (0, 0, 0, 1))
+
+    def label(self, rotations, translations):
+        """Simulate each placement.
+
+        Parameters
+        ----------
+        rotations : (n, 3, 3) float
+        translations : (n, 3) float, metres, in the area frame
+
+        Returns
+        -------
+        stable : (n,) bool
+        colliding : (n,) bool, True where the start pose penetrates the area
+            by more than ``max_penetration`` (such placements are not simulated)
+        final_rotations : (n, 3, 3) float, orientation at the end of the
+            simulation (for unstable placements: when they were found unstable)
+        """
+        rotations = np.asarray(rotations, dtype=float)
+        translations = np.asarray(translations, dtype=float)
+        if rotations.ndim != 3 or rotations.shape[1:] != (3, 3):
+            raise ValueError(f'rotations: expected (n, 3, 3), got shape {rotations.shape}')
+        if translations.shape != (len(rotations), 3):
+            raise ValueError(f'translations: expected ({len(rotations)}, 3) metres, got {translations.shape}')
+        s = self.settings
+        n = len(rotations)
+        quats = Rotation.from_matrix(rotations).as_quat()
+        stable = np.zeros(n, bool)
+        colliding = np.zeros(n, bool)
+        final = rotations.copy()
+        n_steps = int(round(s.duration / s.time_step))
+        cos_lim = np.cos(np.deg2rad(s.max_rotation_deg))
+        for start in range(0, n, s.batch):
+            idx = np.arange(start, min(n, start + s.batch))
+            live = []
+            for j, i in enumerate(idx):
+                self.world.set_pose(self.objects[j], translations[i] + self.offsets[j], quats[i])
+            for j, i in enumerate(idx):
+                if self.world.penetration(self.objects[j], self.areas[j]) > s.max_penetration:
+                    colliding[i] = True
+                    self._park(j)
+                else:
+                    live.append(j)
+            for j in range(len(idx), s.batch):
+                self._park(j)
+            ok = np.ones(len(live), bool)
+            p0 = np.array([translations[idx[j]] + self.offsets[j] for j in live]).reshape(-1, 3)
+            q0 = Rotation.from_quat(quats[idx[live]]) if live else None
+            for step in range(1, n_steps + 1):
+                self.world.step()
+                if step % s.check_every and step != n_steps:
+                    continue
+                poses = [self.world.pose(self.objects[j]) for j in live]
+                if not poses:
+                    break
+                p = np.array([q.position for q in poses])
+                q = Rotation.from_quat(np.array([q.quaternion for q in poses]))
+                dq = (q * q0.inv()).as_quat()
+                cos_half = np.abs(dq[:, 3])
+                ok &= (np.linalg.norm(p - p0, axis=1) <= s.max_translation)
+                ok &= (2 * cos_half ** 2 - 1) >= cos_lim
+                if not ok.any():
+                    break
+            if live:
+                poses = [self.world.pose(self.objects[j]) for j in live]
+                final[idx[live]] = Rotation.from_quat(np.array([q.quaternion for q in poses])).as_matrix()
+                stable[idx[live]] = ok
+        return stable, colliding, final
