@@ -8,8 +8,9 @@ sensor does:
 * axial noise whose standard deviation grows with the square of the
   distance, sigma_z = 1.425e-3 * z**2 m (Khoshelham and Elberink, 2012,
   "Accuracy and resolution of Kinect depth data", Sensors 12(2));
-* quantisation of the disparity to 1/8 pixel, so that depth steps grow
-  with distance as they do on the real sensor (baseline 7.5 cm).
+* quantisation of the disparity to 1/8 pixel of the native 640-pixel
+  image (whatever size is rendered), so that depth steps grow with distance
+  as they do on the real sensor (baseline 7.5 cm).
 
 Points are returned in the world frame (z up) and in the camera's optical
 frame (x right, y down, z forward), as ROS REP 103 names it.
@@ -28,6 +29,9 @@ KINECT_BASELINE_M = 0.075
 KINECT_DISPARITY_STEP_PX = 1.0 / 8.0
 #: Coefficient of the axial noise model sigma_z = k * z**2, 1/metres.
 KINECT_NOISE_COEFF_PER_M = 1.425e-3
+#: Width of the Kinect's depth image, pixels: the disparity is quantised at this
+#: resolution even when a smaller image is rendered (the sensor does not change).
+KINECT_NATIVE_WIDTH_PX = 640
 
 # Near and far planes of the render itself (the sensor's range is applied after).
 _RENDER_NEAR_M = 0.05
@@ -212,7 +216,9 @@ class SimulatedKinect:
         depth[zbuf >= 1.0] = np.nan  # background: nothing within the render range
         if self.noise:
             depth = depth + self._rng.normal(size=depth.shape) * KINECT_NOISE_COEFF_PER_M * depth ** 2
-            focal_baseline = self.intrinsics.fx * KINECT_BASELINE_M
+            native_fx = (KINECT_NATIVE_WIDTH_PX / 2.0) / math.tan(
+                math.radians(self.horizontal_fov_deg) / 2.0)
+            focal_baseline = native_fx * KINECT_BASELINE_M
             disparity = focal_baseline / depth
             disparity = np.round(disparity / KINECT_DISPARITY_STEP_PX) * KINECT_DISPARITY_STEP_PX
             with np.errstate(divide='ignore', invalid='ignore'):
