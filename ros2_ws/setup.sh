@@ -46,7 +46,7 @@ fi
 cd "$WS"
 SRC="$(dirname "$WS")/src"
 if [ -f "$STAMPS/colcon" ] && [ -f "$WS/install/setup.bash" ] &&
-   [ -z "$(find "$SRC" -newer "$STAMPS/colcon" -not -path '*/__pycache__*' -not -name '*.pyc' -print -quit)" ] &&
+   [ -z "$(find "$SRC" -type f -newer "$STAMPS/colcon" -not -path '*/__pycache__/*' -print -quit)" ] &&
    [ -z "$(find "$SRC" -mindepth 1 -maxdepth 1 -type d -newer "$STAMPS/colcon" -print -quit)" ]; then
   log "build is up to date"
 else
