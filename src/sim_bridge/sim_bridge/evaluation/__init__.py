@@ -1,0 +1,1 @@
+"""Evaluation and benchmark programs of sim_bridge (run with ``python -m``)."""
