@@ -169,36 +169,50 @@ def node_features(points, labels, rgb, viewpoint=(0.0, 0.0, 0.0), stride=1) -> S
     col = rgb.reshape(-1, 3)
     finite = finite_rows(p)
     use = finite & (lab >= 0)
-    ids, seg = np.unique(lab[use], return_inverse=True)
+    ids, seg = _compact(lab[use])
     m = len(ids)
-    pts = p[use].astype(np.float64)
+    # Sort the points by segment once; every per-segment sum, minimum and
+    # maximum is then one reduceat over contiguous runs.
+    order = np.argsort(seg, kind='stable')
+    seg_sorted = seg[order]
+    starts = np.searchsorted(seg_sorted, np.arange(m)) if m else np.zeros(0, np.intp)
     counts = np.bincount(seg, minlength=m).astype(np.float64)
+    pts = p[use][order].astype(np.float64)
+    hsv = rgb_to_hsv(col[use][order])
+    wall = distance_from_wall(p[finite], viewpoint)
+    wall_of_point = np.zeros(len(p))
+    wall_of_point[finite] = wall
+    wall_seg = wall_of_point[use][order]
 
-    def mean(v):
-        return np.bincount(seg, weights=v, minlength=m) / counts
+    def seg_sum(columns):
+        if m == 0:
+            return np.zeros((0, columns.shape[1]))
+        return np.add.reduceat(columns, starts, axis=0)
 
     # Colour: histograms and means (columns 0-12).
-    hsv = rgb_to_hsv(col[use])
     h_bin = np.minimum((hsv[:, 0] / (360.0 / _N_H)).astype(np.intp), _N_H - 1)
     s_bin = np.minimum((hsv[:, 1] * _N_S).astype(np.intp), _N_S - 1)
     v_bin = np.minimum((hsv[:, 2] * _N_V).astype(np.intp), _N_V - 1)
-    h_hist = np.bincount(seg * _N_H + h_bin, minlength=m * _N_H).reshape(m, _N_H) / counts[:, None]
-    s_hist = np.bincount(seg * _N_S + s_bin, minlength=m * _N_S).reshape(m, _N_S) / counts[:, None]
-    v_hist = np.bincount(seg * _N_V + v_bin, minlength=m * _N_V).reshape(m, _N_V) / counts[:, None]
-    hsv_mean = np.stack([mean(hsv[:, i]) for i in range(3)], axis=1)
+    h_hist = np.bincount(seg_sorted * _N_H + h_bin, minlength=m * _N_H).reshape(m, _N_H)
+    s_hist = np.bincount(seg_sorted * _N_S + s_bin, minlength=m * _N_S).reshape(m, _N_S)
+    v_hist = np.bincount(seg_sorted * _N_V + v_bin, minlength=m * _N_V).reshape(m, _N_V)
+    h_hist, s_hist, v_hist = (a / counts[:, None] for a in (h_hist, s_hist, v_hist))
+    means = seg_sum(np.concatenate([pts, hsv, wall_seg[:, None]], axis=1)) / counts[:, None]
+    centroid, hsv_mean, wall_mean = means[:, :3], means[:, 3:6], means[:, 6]
 
     # Shape: bounding box, covariance spectrum, normal (columns 13-19).
-    lo = np.full((m, 3), np.inf)
-    hi = np.full((m, 3), -np.inf)
-    for a in range(3):
-        np.minimum.at(lo[:, a], seg, pts[:, a])
-        np.maximum.at(hi[:, a], seg, pts[:, a])
-    centroid = np.stack([mean(pts[:, a]) for a in range(3)], axis=1)
-    d = pts - centroid[seg]
+    if m:
+        lo = np.minimum.reduceat(pts, starts, axis=0)
+        hi = np.maximum.reduceat(pts, starts, axis=0)
+    else:
+        lo = hi = np.zeros((0, 3))
+    d = pts - centroid[seg_sorted]
+    second = seg_sum(np.stack([d[:, 0] * d[:, 0], d[:, 0] * d[:, 1], d[:, 0] * d[:, 2],
+                               d[:, 1] * d[:, 1], d[:, 1] * d[:, 2], d[:, 2] * d[:, 2]],
+                              axis=1)) / counts[:, None]
     cov = np.empty((m, 3, 3))
-    for a in range(3):
-        for b in range(a, 3):
-            cov[:, a, b] = cov[:, b, a] = mean(d[:, a] * d[:, b])
+    for k, (a, b) in enumerate(((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2))):
+        cov[:, a, b] = cov[:, b, a] = second[:, k]
     eigenvalues, axes = principal_axes(cov)
     normal = axes[:, :, 2].copy()
     facing = np.einsum('ij,ij->i', normal, viewpoint - centroid)
@@ -216,16 +230,20 @@ def node_features(points, labels, rgb, viewpoint=(0.0, 0.0, 0.0), stride=1) -> S
     else:
         hog = np.full((m, N_HOG), np.nan)
 
-    # Context: distance from the wall (column 51).
-    wall = distance_from_wall(p[finite], viewpoint)
-    wall_of_point = np.zeros(len(p))
-    wall_of_point[finite] = wall
-    wall_mean = mean(wall_of_point[use])
-
     values = np.concatenate([h_hist, s_hist, v_hist, hsv_mean, shape, hog, wall_mean[:, None]],
                             axis=1)
     return SegmentFeatures(ids.astype(np.int64), NODE_FEATURE_NAMES, values,
                            counts.astype(np.int64), centroid, normal, eigenvalues, axes)
+
+
+def _compact(labels):
+    """Distinct ids (ascending) and each label's position among them."""
+    if len(labels) and labels.max() < 4 * len(labels) + 1024:
+        present = np.bincount(labels) > 0
+        ids = np.flatnonzero(present)
+        lookup = np.cumsum(present) - 1
+        return ids, lookup[labels]
+    return np.unique(labels, return_inverse=True)
 
 
 def distance_from_wall(points, viewpoint) -> np.ndarray:

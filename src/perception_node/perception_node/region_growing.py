@@ -178,14 +178,23 @@ def relabel_by_size(labels, min_size, max_size):
     ok = labels >= 0
     if not np.any(ok):
         return out, 0
-    ids, first, inverse, counts = np.unique(labels[ok], return_index=True, return_inverse=True,
-                                            return_counts=True)
+    where = np.flatnonzero(ok)
+    ids = labels[where]
+    top = int(ids.max())
+    if top > 4 * len(ids) + 1024:
+        # Sparse ids: compact them first (rare; region ids are node indices).
+        _, ids = np.unique(ids, return_inverse=True)
+        top = int(ids.max())
+    counts = np.bincount(ids, minlength=top + 1)
+    first = np.full(top + 1, len(labels), dtype=np.int64)
+    np.minimum.at(first, ids, where)
     keep = (counts >= min_size) & (counts <= max_size)
-    order = np.argsort(first[keep], kind='stable')
-    new_id = np.full(len(ids), UNLABELLED, dtype=np.int64)
-    new_id[np.flatnonzero(keep)[order]] = np.arange(int(keep.sum()))
-    out[ok] = new_id[inverse]
-    return out, int(keep.sum())
+    kept = np.flatnonzero(keep)
+    order = np.argsort(first[kept], kind='stable')
+    new_id = np.full(top + 1, UNLABELLED, dtype=np.int64)
+    new_id[kept[order]] = np.arange(len(kept))
+    out[where] = new_id[ids]
+    return out, len(kept)
 
 
 class RegionGrowing:
