@@ -4,7 +4,8 @@ A candidate is a rotation ``R`` and translation ``t`` taking object-frame
 points ``o`` to ``R o + t``.  Orientations come from a mixture: uniform random
 rotations, and the six axis-aligned "canonical" orientations (upright, upside
 down, on each side) with a random yaw and a few degrees of tilt.  The location
-is uniform over the area's footprint and a random start height (the object's
+is uniform over the area's footprint (or, for ``anchored_fraction`` of them,
+puts a random object point over a random area point) and a random start height (the object's
 lowest point between the area's lowest point and a radius above its top); it is
 then lowered along -z until its first contact with the area cloud (a column
 test on an x-y grid, so hooks and posts can be threaded from below), and
@@ -24,9 +25,10 @@ _CANONICAL = Rotation.from_euler('xyz', [(0, 0, 0), (np.pi, 0, 0), (np.pi / 2, 0
 
 @dataclass(frozen=True)
 class CandidateSettings:
-    """Sampler settings: canonical fraction, tilt (deg), column size, clearance (m)."""
+    """Sampler settings: canonical and anchored fractions, tilt (deg), column size, clearance (m)."""
 
     canonical_fraction: float = 0.5
+    anchored_fraction: float = 0.5
     tilt_deg: float = 4.0
     column: float = 0.005
     clearance: float = 0.004
@@ -167,8 +169,16 @@ def sample_candidates(object_points, area_points, n, rng, settings=CandidateSett
         # the object's lowest point starts between the area's lowest point and
         # a radius above its highest one
         lowest = np.einsum('nj,pj->np', r[:, 2, :], object_points).min(axis=1)
-        t = np.column_stack([rng.uniform(lo[0], hi[0], m), rng.uniform(lo[1], hi[1], m),
-                             rng.uniform(lo[2], hi[2] + radius, m) - lowest])
+        xy = rng.uniform(lo[:2], hi[:2], (m, 2))
+        # half of them put a random object point over a random area point
+        anchored = rng.random(m) < settings.anchored_fraction
+        k = int(anchored.sum())
+        if k:
+            o = object_points[rng.integers(0, len(object_points), k)]
+            xy[anchored] = (area_points[rng.integers(0, len(area_points), k), :2]
+                            - np.einsum('nij,nj->ni', r[anchored, :2, :], o)
+                            + rng.normal(0, settings.column, (k, 2)))
+        t = np.column_stack([xy, rng.uniform(lo[2], hi[2] + radius, m) - lowest])
         t, ok = drop_to_contact(object_points, index, r, t, settings.clearance)
         rots.append(r[ok])
         trans.append(t[ok])

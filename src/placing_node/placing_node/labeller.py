@@ -2,9 +2,10 @@
 
 A placement is stable when the object, released at rest at the placement,
 stays within ``max_translation`` metres and ``max_rotation_deg`` degrees of it
-for ``duration`` seconds of simulated time.  The rotation bound lets a
-spoon settle against the wall of a pen holder ("gravity caging", Sec. 7.4.1)
-while a plate that topples from its rim fails.  To simulate many placements at
+for ``duration`` seconds of simulated time.  The bounds (5 cm, 45 degrees)
+let a spoon settle against the wall of a pen holder ("gravity caging",
+Sec. 7.4.1: it tilts by about 35 degrees and its centre of mass moves by
+about 4 cm), while an object that topples (60-90 degrees) or slides off fails.  To simulate many placements at
 once, ``batch`` copies of the area are laid out ``spacing`` metres apart in one
 world, each with its own copy of the object; every batch resets the object
 copies and steps the whole world together.
@@ -23,8 +24,8 @@ class LabelSettings:
     """Stability test settings (seconds, metres, degrees) and batching."""
 
     duration: float = 2.0
-    max_translation: float = 0.03
-    max_rotation_deg: float = 30.0
+    max_translation: float = 0.05
+    max_rotation_deg: float = 45.0
     check_every: int = 8
     max_penetration: float = 0.003
     batch: int = 32

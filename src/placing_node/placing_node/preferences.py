@@ -20,13 +20,13 @@ martini_glass   stemware_holder      upside down, up_z <= -cos 25 deg
 bowl            flat                 upright, up_z >= cos 25 deg
 bowl            racks                vertical or upside down, up_z <= 0.5
 spoon           flat                 lying, abs(long_z) <= sin 20 deg
-spoon           pen_holder           bowl up, long_z >= cos 40 deg
+spoon           pen_holder           bowl up, long_z >= cos 45 deg
 candy_cane      flat                 lying, abs(up_z) <= sin 20 deg
-candy_cane      hook, pen_holder     crook up, up_z >= cos 35 deg
+candy_cane      hook, pen_holder     crook up, up_z >= cos 45 deg
 disc            flat, pen_holder     lying flat, abs(up_z) >= cos 20 deg
 disc            hook                 hanging, abs(up_z) <= sin 30 deg
 tuning_fork     flat                 lying, abs(up_z) <= sin 20 deg
-tuning_fork     pen_holder           handle down, up_z >= cos 40 deg
+tuning_fork     pen_holder           handle down, up_z >= cos 45 deg
 ==============  ===================  =========================================
 
 The disc is wider than the pen holder, so the only sensible placement is flat
@@ -53,13 +53,13 @@ def _rule(obj, area):
             return ('up', lambda z: z <= 0.5)
         return ('up', lambda z: z <= -0.5)
     if obj == 'spoon':
-        return ('long', lambda z: np.abs(z) <= _S(20)) if area == 'flat' else ('long', lambda z: z >= _C(40))
+        return ('long', lambda z: np.abs(z) <= _S(20)) if area == 'flat' else ('long', lambda z: z >= _C(45))
     if obj == 'candy_cane':
-        return ('up', lambda z: np.abs(z) <= _S(20)) if area == 'flat' else ('up', lambda z: z >= _C(35))
+        return ('up', lambda z: np.abs(z) <= _S(20)) if area == 'flat' else ('up', lambda z: z >= _C(45))
     if obj == 'disc':
         return ('up', lambda z: np.abs(z) <= _S(30)) if area == 'hook' else ('up', lambda z: np.abs(z) >= _C(20))
     if obj == 'tuning_fork':
-        return ('up', lambda z: np.abs(z) <= _S(20)) if area == 'flat' else ('up', lambda z: z >= _C(40))
+        return ('up', lambda z: np.abs(z) <= _S(20)) if area == 'flat' else ('up', lambda z: z >= _C(45))
     raise ValueError(f'no preference rule for object {obj!r} in area {area!r}')
 
 

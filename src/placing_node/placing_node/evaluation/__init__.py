@@ -1,0 +1,1 @@
+"""Evaluation and benchmark programs of placing_node (run with ``python -m``)."""

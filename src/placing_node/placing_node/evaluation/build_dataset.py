@@ -1,0 +1,36 @@
+"""Build the simulation-labelled placing data set (thesis Sec. 7.5.1).
+
+    python -m placing_node.evaluation.build_dataset --seed 0 --quick
+    python -m placing_node.evaluation.build_dataset --seed 0 --per-split 900 --out out/placing/dataset.npz
+"""
+
+import argparse
+import os
+import time
+from dataclasses import replace
+
+import numpy as np
+
+from placing_node.dataset import DatasetSettings, build_dataset
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument('--seed', type=int, default=0)
+    parser.add_argument('--quick', action='store_true', help='100 placements per pair and split')
+    parser.add_argument('--per-split', type=int, default=900, help='placements sampled per pair and split')
+    parser.add_argument('--out', default='out/placing/dataset.npz', help='output .npz path')
+    args = parser.parse_args(argv)
+    per_split = 100 if args.quick else args.per_split
+    settings = replace(DatasetSettings(), per_split=per_split)
+    t0 = time.time()
+    data = build_dataset(args.seed, settings, log=lambda m: print(m, flush=True))
+    os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
+    np.savez_compressed(args.out, **data)
+    c = data['counts']
+    print(f'sampled {c[:, 2].sum()}, colliding {c[:, 3].sum()}, kept {c[:, 4].sum()}, '
+          f'stable {c[:, 5].sum()}, positive {c[:, 6].sum()} in {time.time() - t0:.0f} s -> {args.out}')
+
+
+if __name__ == '__main__':
+    main()
