@@ -350,6 +350,25 @@ def _item_from_dict(d, path, classes, kind) -> Item:
                 _str(d.get('support', 'floor'), f'{path}.support'))
 
 
+def item_from_dict(d, kind='object') -> Item:
+    """Build one :class:`Item` from a dict of the scene format.
+
+    Parameters
+    ----------
+    d : dict
+        An entry of ``objects`` (``kind='object'``) or ``furniture`` (``kind='furniture'``).
+
+    Raises
+    ------
+    SceneError
+        On missing or unknown fields, wrong types, unknown classes or labels.
+    """
+    if kind not in ('object', 'furniture'):
+        raise ValueError(f"kind: expected 'object' or 'furniture', got {kind!r}")
+    classes = OBJECT_CLASSES if kind == 'object' else FURNITURE_CLASSES
+    return _item_from_dict(d, 'item', classes, kind)
+
+
 def scene_from_dict(d) -> Scene:
     """Build a :class:`Scene` from a dict, checking types and vocabulary.
 

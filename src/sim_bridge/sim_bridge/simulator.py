@@ -1,0 +1,267 @@
+"""The sim_bridge node's core: one world, one Kinect, thread-safe edits (no ROS here).
+
+:class:`Simulator` holds the current world (a generated or loaded scene, or the small
+tabletop demo room), the simulated Kinect and the camera pose. ``capture`` renders a frame
+with its ground truth. Every edit (load or generate a scene, reset, move the camera, add or
+remove an object) is checked first and raises a ``ValueError`` subclass saying what was
+wrong, leaving the current world untouched; the node turns that into ``success=False``.
+
+Heavy edits (building a new world) happen outside the lock, so that a thread capturing
+frames keeps going while another serves a request; only the swap is locked.
+"""
+from __future__ import annotations
+
+import json
+import threading
+from typing import NamedTuple
+
+import numpy as np
+
+from sim_bridge.kinect import KinectFrame, SimulatedKinect, look_at
+from sim_bridge.room_generator import generate_room
+from sim_bridge.scene_format import (Scene, SceneError, item_from_dict, load_scene,
+                                     scene_from_json, scene_to_json)
+from sim_bridge.tabletop_world import TabletopWorld
+from sim_bridge.views import default_views
+from sim_bridge.world import (NO_INSTANCE, NO_LABEL, CameraPoseError, GroundTruth, SceneWorld,
+                              check_camera_pose, part_label_index)
+
+#: Scene id of the tabletop demo room (it has no scene file).
+TABLETOP_SCENE_ID = 'tabletop_demo'
+# The tabletop demo's object names as part labels (the mug is dishware, the box a food box).
+_TABLETOP_LABELS = {'floor': 'floor', 'wall': 'wall', 'tableTop': 'tableTop',
+                    'tableLeg': 'tableLeg', 'book': 'book', 'mug': 'dishware', 'box': 'food'}
+
+
+class Capture(NamedTuple):
+    """A Kinect frame and its ground truth, from the world as it was at capture time.
+
+    Attributes
+    ----------
+    frame : KinectFrame
+    truth : GroundTruth
+    scene_id : str
+    scene_json : str
+        The scene in the scene format ('' for the tabletop demo).
+    instance_names : tuple of str
+    """
+
+    frame: KinectFrame
+    truth: GroundTruth
+    scene_id: str
+    scene_json: str
+    instance_names: tuple
+
+
+class _TabletopAdapter:
+    """The foundation's tabletop world with the ground-truth interface of SceneWorld."""
+
+    def __init__(self):
+        self.world = TabletopWorld()
+        self.client_id = self.world.client_id
+        self.scene = None
+        names, self._lut = [], {}
+        counts = {}
+        for uid, name in sorted(self.world.part_names.items()):
+            k = counts.get(name, 0)
+            counts[name] = k + 1
+            names.append(f'{name}_{k}')
+            self._lut[uid] = (part_label_index(_TABLETOP_LABELS[name]), len(names) - 1)
+        self.instance_names = names
+
+    def ground_truth(self, frame):
+        labels = np.full(frame.body_uid.shape, NO_LABEL, dtype=np.uint16)
+        instances = np.full(frame.body_uid.shape, NO_INSTANCE, dtype=np.int32)
+        for uid, (label, instance) in self._lut.items():
+            mask = (frame.body_uid == uid) & frame.valid
+            labels[mask] = label
+            instances[mask] = instance
+        return GroundTruth(labels, instances)
+
+    def close(self):
+        self.world.close()
+
+
+class Simulator:
+    """The world the node renders.
+
+    Parameters
+    ----------
+    camera_eye, camera_target : (3,) float, metres
+        Initial camera of the tabletop demo room.
+    noise : bool
+        Kinect depth noise and quantisation.
+    seed : int
+        Seed of the depth noise.
+    """
+
+    def __init__(self, camera_eye=(0.3, -0.3, 1.6), camera_target=(2.0, 0.0, 0.74), noise=True,
+                 seed=0):
+        self.noise = bool(noise)
+        self.seed = int(seed)
+        self._lock = threading.Lock()
+        self._initial_camera = (tuple(camera_eye), tuple(camera_target))
+        self._world = _TabletopAdapter()
+        self._kinect = self._new_kinect(self._world)
+        self._pose = look_at(np.asarray(camera_eye, dtype=float),
+                             np.asarray(camera_target, dtype=float))
+        self._scene_json = ''
+
+    def _new_kinect(self, world):
+        return SimulatedKinect(world.client_id, noise=self.noise, random_state=self.seed)
+
+    # ------------------------------------------------------------------ reading
+
+    @property
+    def scene(self):
+        """The current Scene, or None for the tabletop demo."""
+        return self._world.scene
+
+    @property
+    def scene_id(self) -> str:
+        return self.scene.scene_id if self.scene is not None else TABLETOP_SCENE_ID
+
+    @property
+    def scene_json(self) -> str:
+        return self._scene_json
+
+    @property
+    def intrinsics(self):
+        return self._kinect.intrinsics
+
+    @property
+    def camera_pose(self) -> np.ndarray:
+        """(4, 4) optical-frame pose in the world."""
+        return self._pose.copy()
+
+    def capture(self) -> Capture:
+        """Render a frame and its ground truth."""
+        with self._lock:
+            frame = self._kinect.capture(self._pose)
+            truth = self._world.ground_truth(frame)
+            return Capture(frame, truth, self.scene_id, self._scene_json,
+                           tuple(self._world.instance_names))
+
+    # ------------------------------------------------------------------ editing
+
+    def _swap(self, world, scene_json, pose):
+        kinect = self._new_kinect(world)
+        with self._lock:
+            old = self._world
+            self._world, self._kinect, self._scene_json, self._pose = world, kinect, scene_json, pose
+        old.close()
+
+    def load(self, scene: Scene) -> str:
+        """Replace the world by a scene; the camera goes to a view of the new room.
+
+        Returns
+        -------
+        str
+            What was done, for the service's message.
+
+        Raises
+        ------
+        SceneError
+            When the scene is invalid (the current world stays).
+        """
+        world = SceneWorld(scene)   # validates; built outside the lock
+        try:
+            views = default_views(scene)
+        except CameraPoseError:
+            world.close()
+            raise
+        # The first corner view looks across the whole room; the turning ones see one wall.
+        pose = views[min(len(views) - 1, 6)]
+        self._swap(world, scene_to_json(scene), pose)
+        eye = pose[:3, 3]
+        return (f'loaded {scene.scene_id}: {len(scene.furniture)} furniture, '
+                f'{len(scene.objects)} objects; camera at ({eye[0]:.2f}, {eye[1]:.2f}, '
+                f'{eye[2]:.2f}) m')
+
+    def load_file(self, path) -> str:
+        """Load a scene file (see :meth:`load`); raises SceneError or OSError."""
+        return self.load(load_scene(path))
+
+    def load_json(self, text: str) -> str:
+        """Load a scene given as JSON text (see :meth:`load`)."""
+        return self.load(scene_from_json(text))
+
+    def generate(self, room_type: str, seed: int, arrangement: int = 0) -> str:
+        """Generate a room and load it; raises ValueError on bad arguments."""
+        return self.load(generate_room(room_type, seed, arrangement))
+
+    def reset(self) -> str:
+        """Rebuild the current scene from its description (objects back where they were
+        when it was loaded or last edited), or the tabletop demo with its first camera."""
+        if self.scene is None:
+            world = _TabletopAdapter()
+            eye, target = self._initial_camera
+            self._swap(world, '', look_at(np.asarray(eye, dtype=float),
+                                          np.asarray(target, dtype=float)))
+            return f'rebuilt {TABLETOP_SCENE_ID}'
+        scene = self.scene
+        world = SceneWorld(scene)
+        self._swap(world, scene_to_json(scene), self._pose)
+        return f'rebuilt {scene.scene_id}'
+
+    def check_camera(self, eye, target) -> np.ndarray:
+        """The pose of a camera at ``eye`` looking at ``target``, if it is allowed here.
+
+        Raises
+        ------
+        CameraPoseError
+            Outside the room, below the floor, above the ceiling or inside furniture, or a
+            degenerate direction.
+        """
+        try:
+            pose = look_at(np.asarray(eye, dtype=float), np.asarray(target, dtype=float))
+        except ValueError as exc:
+            raise CameraPoseError(str(exc)) from None
+        if self.scene is not None:
+            check_camera_pose(self.scene, pose)
+        return pose
+
+    def move_camera(self, eye, target) -> str:
+        """Move the camera (see :meth:`check_camera`)."""
+        pose = self.check_camera(eye, target)
+        with self._lock:
+            self._pose = pose
+        e = pose[:3, 3]
+        return f'camera at ({e[0]:.2f}, {e[1]:.2f}, {e[2]:.2f}) m'
+
+    def add_object(self, item_json: str) -> str:
+        """Add one object given as an item of the scene format (JSON object).
+
+        Raises
+        ------
+        SceneError
+            When there is no scene (tabletop demo), the JSON is malformed, the class is not
+            an object class, or the object floats or overlaps something.
+        """
+        if self.scene is None:
+            raise SceneError('add_object: the tabletop demo has no scene; load or generate '
+                             'a scene first')
+        try:
+            data = json.loads(item_json)
+        except json.JSONDecodeError as exc:
+            raise SceneError(f'item: malformed JSON at line {exc.lineno} column {exc.colno}: '
+                             f'{exc.msg}') from None
+        item = item_from_dict(data, 'object')
+        with self._lock:
+            self._world.add_object(item)
+            self._scene_json = scene_to_json(self._world.scene)
+        return f'added {item.id} ({item.category}) on {item.support}'
+
+    def remove_object(self, object_id: str) -> str:
+        """Remove an object by id; raises SceneError or KeyError."""
+        if self.scene is None:
+            raise SceneError('remove_object: the tabletop demo has no scene objects to remove')
+        with self._lock:
+            self._world.remove_object(object_id)
+            self._scene_json = scene_to_json(self._world.scene)
+        return f'removed {object_id}'
+
+    def close(self):
+        """Release the PyBullet client."""
+        with self._lock:
+            self._world.close()

@@ -1,0 +1,102 @@
+"""The node's core: capture with truth, scene loading and edits, bad input refused."""
+import json
+import threading
+
+import numpy as np
+import pytest
+
+from sim_bridge.room_generator import generate_room
+from sim_bridge.scene_format import PART_LABELS, SceneError, save_scene, scene_to_dict
+from sim_bridge.simulator import TABLETOP_SCENE_ID, Simulator
+from sim_bridge.world import NO_LABEL, CameraPoseError
+
+
+@pytest.fixture()
+def sim():
+    s = Simulator(noise=False)
+    yield s
+    s.close()
+
+
+def test_tabletop_demo_has_ground_truth(sim):
+    cap = sim.capture()
+    assert cap.scene_id == TABLETOP_SCENE_ID and cap.scene_json == ''
+    seen = {PART_LABELS[v] for v in np.unique(cap.truth.labels) if v != NO_LABEL}
+    assert {'tableTop', 'book', 'dishware', 'food', 'floor', 'wall'} <= seen
+    assert cap.truth.labels.shape == cap.frame.depth.shape
+
+
+def test_generate_then_edit_then_reset(sim):
+    message = sim.generate('office', 3, 1)
+    assert 'office_seed3_arr1' in message and sim.scene_id == 'office_seed3_arr1'
+    cap = sim.capture()
+    assert json.loads(cap.scene_json)['scene_id'] == 'office_seed3_arr1'
+    assert np.isfinite(cap.frame.depth).mean() > 0.3
+    victim = next(o for o in sim.scene.objects
+                  if not any(i.support == o.id for i in sim.scene.items))
+    sim.remove_object(victim.id)
+    assert victim.id not in sim.scene_json
+    item = scene_to_dict(generate_room('office', 3, 1))['objects']
+    again = next(d for d in item if d['id'] == victim.id)
+    sim.add_object(json.dumps(again))
+    assert victim.id in sim.scene_json
+    assert 'rebuilt office_seed3_arr1' == sim.reset()
+
+
+def test_bad_edits_leave_the_world_unchanged(sim, tmp_path):
+    sim.generate('kitchen', 1, 0)
+    before = sim.scene_json
+    with pytest.raises(SceneError, match='malformed JSON'):
+        sim.add_object('{"id": ')
+    with pytest.raises(SceneError, match='unknown object class'):
+        sim.add_object(json.dumps(scene_to_dict(sim.scene)['furniture'][0]))
+    obj = scene_to_dict(sim.scene)['objects'][0]
+    with pytest.raises(SceneError, match='already in the scene'):
+        sim.add_object(json.dumps(obj))
+    obj = dict(obj, id='floating_1', position=[obj['position'][0], obj['position'][1], 2.0])
+    with pytest.raises(SceneError):
+        sim.add_object(json.dumps(obj))
+    with pytest.raises(KeyError):
+        sim.remove_object('no_such_object')
+    with pytest.raises(ValueError, match='room_type'):
+        sim.generate('garage', 0)
+    bad = tmp_path / 'bad.json'
+    bad.write_text('{"format": "hallucinated-humans-scene"}')
+    with pytest.raises(SceneError, match='missing field'):
+        sim.load_file(bad)
+    with pytest.raises(CameraPoseError, match='outside the room'):
+        sim.move_camera((50.0, 0.0, 1.5), (0.0, 0.0, 0.0))
+    with pytest.raises(CameraPoseError, match='coincide'):
+        sim.move_camera((1.0, 1.0, 1.0), (1.0, 1.0, 1.0))
+    assert sim.scene_json == before
+
+
+def test_load_file_and_move_camera(sim, tmp_path):
+    scene = generate_room('bedroom', 2, 0)
+    path = save_scene(scene, tmp_path / 'b.json')
+    assert 'bedroom_seed2_arr0' in sim.load_file(path)
+    (x0, y0), (x1, y1) = scene.room.extent()
+    middle = ((x0 + x1) / 2, (y0 + y1) / 2)
+    eye = (x0 + 0.5, y0 + 0.5, 1.5) if scene.room.contains([(x0 + 0.5, y0 + 0.5)])[0] else (
+        x1 - 0.5, y1 - 0.5, 1.5)
+    sim.move_camera(eye, (middle[0], middle[1], 0.5))
+    np.testing.assert_allclose(sim.camera_pose[:3, 3], eye)
+
+
+def test_capture_continues_while_a_scene_is_built(sim):
+    frames = []
+    stop = threading.Event()
+
+    def grab():
+        while not stop.is_set():
+            frames.append(sim.capture().scene_id)
+    thread = threading.Thread(target=grab)
+    thread.start()
+    try:
+        sim.generate('living_room', 4, 0)
+        sim.generate('office', 5, 0)
+    finally:
+        stop.set()
+        thread.join()
+    assert frames and set(frames) <= {TABLETOP_SCENE_ID, 'living_room_seed4_arr0',
+                                      'office_seed5_arr0'}
