@@ -1,0 +1,290 @@
+"""Max-margin learners for placing (thesis Sec. 7.4.2-7.4.3).
+
+* :class:`LinearSVM` - the soft-margin SVM of Eq. 7.2; used as the *joint*
+  SVM when fitted on all tasks together.
+* :class:`IndependentSVMs` - one :class:`LinearSVM` per task (object-area
+  pair); their scores are combined by voting.
+* :class:`SharedSparsitySVM` - Eq. 7.3: per-task weights ``theta_i = S_i + B_i``
+  with the penalties ``lambda_S ||S||_{1,1} + lambda_B ||B||_{1,inf}``
+  (Jalali et al., NIPS 2010, "A dirty model for multi-task learning"),
+  combined by voting.
+
+All three are solved in the primal by FISTA, the accelerated proximal
+gradient method of Beck and Teboulle (SIAM J. Imaging Sci. 2009), with the
+adaptive gradient restart of O'Donoghue and Candes (Found. Comput. Math.
+2015).  The hinge loss ``max(0, 1 - m)`` is replaced by its Nesterov
+smoothing (Math. Program. 2005) with parameter ``mu``, which differs from
+it by at most ``mu / 2`` and has a ``1 / mu``-Lipschitz derivative.  The
+proximal operator of ``||.||_{1,1}`` is soft thresholding; that of
+``||.||_{1,inf}`` (column-wise ``lambda ||v||_inf``) is ``v`` minus its
+projection onto the l1 ball of radius ``lambda`` (Moreau decomposition),
+computed by the sort-based projection of Duchi et al. (ICML 2008).
+Biases are not penalised.
+"""
+
+import numpy as np
+
+
+def smoothed_hinge(margins, mu):
+    """Nesterov-smoothed hinge loss and its derivative with respect to the margin.
+
+    ``h(m) = 0`` for ``m >= 1``, ``(1 - m)^2 / (2 mu)`` for ``1 - mu < m < 1``,
+    ``1 - m - mu / 2`` otherwise.
+    """
+    z = 1.0 - margins
+    loss = np.where(z <= 0, 0.0, np.where(z < mu, z * z / (2 * mu), z - mu / 2))
+    grad = -np.clip(z / mu, 0.0, 1.0)
+    return loss, grad
+
+
+def soft_threshold(v, t):
+    """Proximal operator of ``t ||v||_1``."""
+    return np.sign(v) * np.maximum(np.abs(v) - t, 0.0)
+
+
+def project_l1_columns(v, radius):
+    """Project each column of ``v`` (r, p) onto the l1 ball of the given radius (Duchi et al. 2008)."""
+    a = np.abs(v)
+    inside = a.sum(axis=0) <= radius
+    u = -np.sort(-a, axis=0)
+    css = np.cumsum(u, axis=0)
+    k = np.arange(1, v.shape[0] + 1)[:, None]
+    cond = u - (css - radius) / k > 0
+    rho = v.shape[0] - 1 - np.argmax(cond[::-1], axis=0)
+    tau = (css[rho, np.arange(v.shape[1])] - radius) / (rho + 1)
+    out = np.sign(v) * np.maximum(a - np.maximum(tau, 0.0), 0.0)
+    return np.where(inside, v, out)
+
+
+def prox_l1_inf(v, t):
+    """Proximal operator of ``t sum_j max_i |v_ij|`` (the ||.||_{1,inf} norm of Eq. 7.3)."""
+    return v - project_l1_columns(v, t)
+
+
+def _check_xy(X, y, tasks=None):
+    X = np.asarray(X, dtype=float)
+    y = np.asarray(y)
+    if X.ndim != 2:
+        raise ValueError(f'X: expected (n, p) float features, got shape {X.shape}')
+    if y.shape != (len(X),):
+        raise ValueError(f'y: expected ({len(X)},) labels in {{-1, 1}} or {{0, 1}}, got shape {y.shape}')
+    if not np.all(np.isfinite(X)):
+        raise ValueError('X: contains NaN or infinite values')
+    labels = set(np.unique(y).tolist())
+    if not labels <= {-1, 0, 1, False, True}:
+        raise ValueError(f'y: expected labels in {{-1, 1}} or {{0, 1}}, got {sorted(labels)}')
+    y = np.where(y > 0, 1.0, -1.0)
+    if tasks is None:
+        return X, y
+    tasks = np.asarray(tasks)
+    if tasks.shape != (len(X),):
+        raise ValueError(f'tasks: expected ({len(X)},) task ids, got shape {tasks.shape}')
+    return X, y, tasks
+
+
+class _Standardiser:
+    def fit(self, X):
+        self.mean_ = X.mean(axis=0)
+        self.scale_ = np.where(X.std(axis=0) > 1e-12, X.std(axis=0), 1.0)
+        return self
+
+    def transform(self, X):
+        return (X - self.mean_) / self.scale_
+
+
+def fista_multitask(Xs, ys, weights, lambda_s, lambda_b, mu, max_iter, tol, shared=True):
+    """Minimise Eq. 7.3 (with the smoothed hinge) by FISTA with adaptive restart.
+
+    Parameters
+    ----------
+    Xs, ys, weights : lists of per-task arrays (n_i, p), (n_i,) in {-1, 1}, (n_i,) costs C_ij
+    lambda_s, lambda_b : float, penalty weights of ||S||_{1,1} and ||B||_{1,inf}
+    mu : float, hinge smoothing
+    shared : bool, if False B is fixed at 0 and lambda_s is used as a plain l1 weight
+
+    Returns
+    -------
+    S, B : (r, p) float;  b : (r,) float;  n_iter : int;  objective : float
+    """
+    r, p = len(Xs), Xs[0].shape[1]
+    lips = [np.linalg.norm(np.column_stack([X, np.ones(len(X))]), 2) ** 2 * w.max()
+            for X, w in zip(Xs, weights)]
+    L = (2.0 if shared else 1.0) * (1.0 + max(lips) / mu)
+    step = 1.0 / L
+
+    def grad(S, B, b):
+        gS = np.empty((r, p))
+        gb = np.empty(r)
+        value = 0.0
+        for i in range(r):
+            theta = S[i] + B[i]
+            m = ys[i] * (Xs[i] @ theta + b[i])
+            loss, dl = smoothed_hinge(m, mu)
+            coef = weights[i] * dl * ys[i]
+            gS[i] = theta + Xs[i].T @ coef
+            gb[i] = coef.sum()
+            value += 0.5 * theta @ theta + weights[i] @ loss
+        return value, gS, gb
+
+    def penalty(S, B):
+        return lambda_s * np.abs(S).sum() + lambda_b * np.abs(B).max(axis=0).sum()
+
+    def prox(S, B):
+        S = soft_threshold(S, lambda_s * step) if lambda_s > 0 else S
+        if shared:
+            B = prox_l1_inf(B, lambda_b * step) if lambda_b > 0 else B
+        return S, B
+
+    x = (np.zeros((r, p)), np.zeros((r, p)), np.zeros(r))
+    z = x
+    t = 1.0
+    n_iter = 0
+    for n_iter in range(1, max_iter + 1):
+        _, gS, gb = grad(*z)
+        S_new, B_new = prox(z[0] - step * gS, z[1] - step * gS if shared else z[1])
+        x_new = (S_new, B_new, z[2] - step * gb)
+        diff = [a - c for a, c in zip(x_new, x)]
+        # adaptive restart when the momentum points uphill
+        if sum(np.vdot(zz - xn, d) for zz, xn, d in zip(z, x_new, diff)) > 0:
+            t = 1.0
+        t_new = 0.5 * (1.0 + np.sqrt(1.0 + 4.0 * t * t))
+        beta = (t - 1.0) / t_new
+        z = tuple(xn + beta * d for xn, d in zip(x_new, diff))
+        change = np.sqrt(sum(np.vdot(d, d) for d in diff))
+        size = np.sqrt(sum(np.vdot(a, a) for a in x_new))
+        x, t = x_new, t_new
+        if change <= tol * max(1.0, size):
+            break
+    value, _, _ = grad(*x)
+    return x[0], x[1], x[2], n_iter, value + penalty(x[0], x[1])
+
+
+def _costs(y, C, class_weight):
+    if class_weight is None:
+        return np.full(len(y), float(C))
+    if class_weight == 'balanced':
+        n_pos, n_neg = max((y > 0).sum(), 1), max((y < 0).sum(), 1)
+        return np.where(y > 0, C * len(y) / (2.0 * n_pos), C * len(y) / (2.0 * n_neg))
+    raise ValueError(f"class_weight: expected None or 'balanced', got {class_weight!r}")
+
+
+class LinearSVM:
+    """Soft-margin linear SVM of Eq. 7.2, ``min 1/2 ||theta||^2 + C sum xi``.
+
+    Parameters
+    ----------
+    C : float, cost of a unit of slack
+    mu : float, smoothing of the hinge (the loss is within mu/2 of the hinge)
+    class_weight : None or 'balanced', per-class scaling of C
+    max_iter : int;  tol : float, relative step size at which FISTA stops
+    """
+
+    def __init__(self, C=0.01, mu=0.05, class_weight='balanced', max_iter=3000, tol=1e-6):
+        self.C = C
+        self.mu = mu
+        self.class_weight = class_weight
+        self.max_iter = max_iter
+        self.tol = tol
+
+    def fit(self, X, y):
+        X, y = _check_xy(X, y)
+        if self.C <= 0 or self.mu <= 0:
+            raise ValueError(f'C, mu: expected > 0, got {self.C}, {self.mu}')
+        self.scaler_ = _Standardiser().fit(X)
+        Z = self.scaler_.transform(X)
+        S, _, b, self.n_iter_, self.objective_ = fista_multitask(
+            [Z], [y], [_costs(y, self.C, self.class_weight)], 0.0, 0.0, self.mu, self.max_iter,
+            self.tol, shared=False)
+        self.coef_, self.intercept_ = S[0], b[0]
+        return self
+
+    def decision_function(self, X):
+        """Signed margins (n,) of feature rows X (n, p)."""
+        return self.scaler_.transform(np.asarray(X, dtype=float)) @ self.coef_ + self.intercept_
+
+
+def vote(scores):
+    """Combine per-model scores (n, r) by voting: the number of models that
+    accept a placement, ties broken by the mean margin (a value in (0, 1))."""
+    scores = np.asarray(scores, dtype=float)
+    return (scores > 0).sum(axis=1) + 1.0 / (1.0 + np.exp(-scores.mean(axis=1)))
+
+
+class IndependentSVMs:
+    """One soft-margin SVM per task, combined by :func:`vote` (Table 7.2, "indep.")."""
+
+    def __init__(self, C=0.01, mu=0.05, class_weight='balanced', max_iter=3000, tol=1e-6):
+        self.C = C
+        self.mu = mu
+        self.class_weight = class_weight
+        self.max_iter = max_iter
+        self.tol = tol
+
+    def fit(self, X, y, tasks):
+        X, y, tasks = _check_xy(X, y, tasks)
+        self.tasks_ = np.unique(tasks)
+        self.models_ = []
+        for task in self.tasks_:
+            m = tasks == task
+            if len(np.unique(y[m])) < 2:
+                raise ValueError(f'tasks: task {task!r} has only one class; every task needs both')
+            self.models_.append(LinearSVM(C=self.C, mu=self.mu, class_weight=self.class_weight,
+                                          max_iter=self.max_iter, tol=self.tol).fit(X[m], y[m]))
+        return self
+
+    def task_scores(self, X):
+        """Per-task margins (n, r)."""
+        return np.column_stack([m.decision_function(X) for m in self.models_])
+
+    def decision_function(self, X):
+        return vote(self.task_scores(X))
+
+
+class SharedSparsitySVM:
+    """Shared-sparsity SVM of Eq. 7.3, combined by :func:`vote` (Table 7.2, "shared").
+
+    Parameters
+    ----------
+    C : float, slack cost
+    lambda_s : float, weight of ||S||_{1,1} (self-owned features)
+    lambda_b : float, weight of ||B||_{1,inf} (shared features)
+    mu, class_weight, max_iter, tol : as in :class:`LinearSVM`
+    """
+
+    def __init__(self, C=0.01, lambda_s=0.05, lambda_b=0.2, mu=0.05, class_weight='balanced',
+                 max_iter=3000, tol=1e-6):
+        self.C = C
+        self.lambda_s = lambda_s
+        self.lambda_b = lambda_b
+        self.mu = mu
+        self.class_weight = class_weight
+        self.max_iter = max_iter
+        self.tol = tol
+
+    def fit(self, X, y, tasks):
+        X, y, tasks = _check_xy(X, y, tasks)
+        if self.lambda_s < 0 or self.lambda_b < 0:
+            raise ValueError(f'lambda_s, lambda_b: expected >= 0, got {self.lambda_s}, {self.lambda_b}')
+        self.scaler_ = _Standardiser().fit(X)
+        Z = self.scaler_.transform(X)
+        self.tasks_ = np.unique(tasks)
+        Xs, ys, ws = [], [], []
+        for task in self.tasks_:
+            m = tasks == task
+            Xs.append(Z[m])
+            ys.append(y[m])
+            ws.append(_costs(y[m], self.C, self.class_weight))
+        self.S_, self.B_, self.intercept_, self.n_iter_, self.objective_ = fista_multitask(
+            Xs, ys, ws, self.lambda_s, self.lambda_b, self.mu, self.max_iter, self.tol, shared=True)
+        return self
+
+    @property
+    def coef_(self):
+        """Per-task weights theta_i = S_i + B_i, (r, p)."""
+        return self.S_ + self.B_
+
+    def task_scores(self, X):
+        return self.scaler_.transform(np.asarray(X, dtype=float)) @ self.coef_.T + self.intercept_
+
+    def decision_function(self, X):
+        return vote(self.task_scores(X))
