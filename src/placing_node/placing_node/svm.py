@@ -246,12 +246,13 @@ class SharedSparsitySVM:
     Parameters
     ----------
     C : float, slack cost
-    lambda_s : float, weight of ||S||_{1,1} (self-owned features)
-    lambda_b : float, weight of ||B||_{1,inf} (shared features)
+    lambda_s : float, weight of ||S||_{1,1} (self-owned features), as a fraction of
+        the smallest weight that makes S = 0 at theta = 0 (``lambda_s_`` holds the absolute value)
+    lambda_b : float, weight of ||B||_{1,inf} (shared features), likewise (``lambda_b_``)
     mu, class_weight, max_iter, tol : as in :class:`LinearSVM`
     """
 
-    def __init__(self, C=0.01, lambda_s=0.05, lambda_b=0.2, mu=0.05, class_weight='balanced',
+    def __init__(self, C=0.01, lambda_s=0.1, lambda_b=0.1, mu=0.05, class_weight='balanced',
                  max_iter=3000, tol=1e-6):
         self.C = C
         self.lambda_s = lambda_s
@@ -274,8 +275,13 @@ class SharedSparsitySVM:
             Xs.append(Z[m])
             ys.append(y[m])
             ws.append(_costs(y[m], self.C, self.class_weight))
+        # penalties relative to the smallest weights that zero S (resp. B) at theta = 0
+        grad0 = np.array([X.T @ (w * smoothed_hinge(np.zeros(len(yy)), self.mu)[1] * yy)
+                          for X, yy, w in zip(Xs, ys, ws)])
+        self.lambda_s_ = self.lambda_s * np.abs(grad0).max()
+        self.lambda_b_ = self.lambda_b * np.abs(grad0).sum(axis=0).max()
         self.S_, self.B_, self.intercept_, self.n_iter_, self.objective_ = fista_multitask(
-            Xs, ys, ws, self.lambda_s, self.lambda_b, self.mu, self.max_iter, self.tol, shared=True)
+            Xs, ys, ws, self.lambda_s_, self.lambda_b_, self.mu, self.max_iter, self.tol, shared=True)
         return self
 
     @property

@@ -119,7 +119,7 @@ def test_independent_and_shared_learn_one_model_per_task_and_vote():
     X, y = np.concatenate(Xs), np.concatenate(ys)
     tasks = np.repeat(np.arange(3), 120)
     ind = IndependentSVMs(C=1.0).fit(X, y, tasks)
-    sh = SharedSparsitySVM(C=1.0, lambda_s=1.0, lambda_b=2.0).fit(X, y, tasks)
+    sh = SharedSparsitySVM(C=1.0, lambda_s=0.05, lambda_b=0.05).fit(X, y, tasks)
     for model in (ind, sh):
         s = model.task_scores(X)
         assert s.shape == (360, 3)
