@@ -80,7 +80,7 @@ class EdgeFeatures:
 
 
 def closest_distances(points, labels, segment_ids, max_distance=NEIGHBOUR_DISTANCE_M,
-                      max_points=400):
+                      max_points=200):
     """Closest-point distance of every pair of segments nearer than ``max_distance``.
 
     Parameters
@@ -101,51 +101,60 @@ def closest_distances(points, labels, segment_ids, max_distance=NEIGHBOUR_DISTAN
         Unordered pairs ``i < j`` (as positions into ``segment_ids``).
     distances : (p,) float64, metres
     """
-    points = np.asarray(points, dtype=np.float64)
+    points = np.asarray(points)
     labels = np.asarray(labels)
+    segment_ids = np.asarray(segment_ids, dtype=np.int64)
     m = len(segment_ids)
+    empty = (np.zeros((0, 2), dtype=np.int64), np.zeros(0))
+    if m < 2:
+        return empty
     use = finite_rows(points) & (labels >= 0)
-    pos = np.full(int(max(labels.max(initial=0), max(segment_ids, default=0))) + 1, -1)
-    pos[np.asarray(segment_ids)] = np.arange(m)
+    top = int(max(labels.max(initial=0), segment_ids.max())) + 1
+    pos = np.full(top, -1, dtype=np.int64)
+    pos[segment_ids] = np.arange(m)
     idx = np.flatnonzero(use)
     seg = pos[labels[idx]]
     keep = seg >= 0
     idx, seg = idx[keep], seg[keep]
     order = np.argsort(seg, kind='stable')
     idx, seg = idx[order], seg[order]
-    starts = np.searchsorted(seg, np.arange(m + 1))
-    reps, lo, hi = [], np.zeros((m, 3)), np.zeros((m, 3))
-    for k in range(m):
-        own = idx[starts[k]:starts[k + 1]]
-        if len(own) > max_points:
-            own = own[np.linspace(0, len(own) - 1, max_points).astype(np.intp)]
-        p = points[own]
-        reps.append(p)
-        if len(p):
-            lo[k], hi[k] = p.min(axis=0), p.max(axis=0)
+    count = np.bincount(seg, minlength=m)
+    start = np.concatenate([[0], np.cumsum(count)[:-1]])
+    # At most max_points evenly spaced representatives per segment, vectorised.
+    n_rep = np.minimum(count, max_points)
+    rep_seg = np.repeat(np.arange(m), n_rep)
+    rank = np.arange(len(rep_seg)) - np.repeat(np.cumsum(n_rep) - n_rep, n_rep)
+    pick = start[rep_seg] + (rank * count[rep_seg]) // np.maximum(n_rep[rep_seg], 1)
+    reps = points[idx[pick]].astype(np.float64)
+    bounds = np.concatenate([[0], np.cumsum(n_rep)])
+    present = n_rep > 0
+    lo = np.full((m, 3), np.inf)
+    hi = np.full((m, 3), -np.inf)
+    if len(reps):
+        lo[present] = np.minimum.reduceat(reps, bounds[:-1][present], axis=0)
+        hi[present] = np.maximum.reduceat(reps, bounds[:-1][present], axis=0)
     # Box-to-box distance is a lower bound of the point-to-point distance.
-    gap = np.maximum(0.0, np.maximum(lo[:, None] - hi[None], lo[None] - hi[:, None]))
-    box_dist = np.sqrt((gap ** 2).sum(axis=-1))
-    ii, jj = np.nonzero(np.triu(box_dist < max_distance, k=1))
-    trees = {}
-    out_pairs, out_dist = [], []
-    for i, j in zip(ii, jj):
-        if len(reps[i]) == 0 or len(reps[j]) == 0:
+    with np.errstate(invalid='ignore'):
+        gap = np.maximum(0.0, np.maximum(lo[:, None] - hi[None], lo[None] - hi[:, None]))
+        near = np.sqrt((gap ** 2).sum(axis=-1)) < max_distance
+    near &= present[:, None] & present[None, :]
+    best = np.full((m, m), np.inf)
+    # One KD-tree per segment, queried once with the representatives of all
+    # the segments after it whose boxes are near: m queries, not m^2 / 2.
+    for i in range(m):
+        partners = np.flatnonzero(near[i, i + 1:]) + i + 1
+        if len(partners) == 0:
             continue
-        small, big = (i, j) if len(reps[i]) <= len(reps[j]) else (j, i)
-        if big not in trees:
-            trees[big] = cKDTree(reps[big])
-        d, _ = trees[big].query(reps[small], k=1, distance_upper_bound=max_distance)
-        best = d.min()
-        if best < max_distance:
-            out_pairs.append((i, j))
-            out_dist.append(best)
-    return (np.asarray(out_pairs, dtype=np.int64).reshape(-1, 2),
-            np.asarray(out_dist, dtype=np.float64))
+        tree = cKDTree(reps[bounds[i]:bounds[i + 1]])
+        sel = np.concatenate([np.arange(bounds[j], bounds[j + 1]) for j in partners])
+        d, _ = tree.query(reps[sel], k=1, distance_upper_bound=max_distance)
+        np.minimum.at(best[i], rep_seg[sel], d)
+    ii, jj = np.nonzero(np.triu(best < max_distance, k=1))
+    return np.stack([ii, jj], axis=1).astype(np.int64), best[ii, jj]
 
 
 def edge_features(features: SegmentFeatures, points, labels, viewpoint=(0.0, 0.0, 0.0),
-                  max_distance=NEIGHBOUR_DISTANCE_M, max_points=400) -> EdgeFeatures:
+                  max_distance=NEIGHBOUR_DISTANCE_M, max_points=200) -> EdgeFeatures:
     """Pairwise features of neighbouring segments (thesis Eq. 2.1, ``phi_oo``).
 
     Parameters

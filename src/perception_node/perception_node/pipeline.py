@@ -49,7 +49,7 @@ class PerceptionParams:
     max_nn: int = 16
     feature_stride: int = 2
     edge_features: bool = True
-    edge_max_points: int = 400
+    edge_max_points: int = 100
 
     def __post_init__(self):
         # Let the estimator check its own hyperparameters, once, here.

@@ -385,14 +385,20 @@ class RegionGrowing:
         # Done per offset inside the stride block, by slicing, not gathering.
         r_node = _norm3(*(grid[..., a] - viewpoint[a] for a in range(3)))
         limit = s * (self.distance_threshold_m + self.distance_threshold_quadratic * r_node ** 2)
+        # Squared distances in float32 (a Kinect's own precision) halve the
+        # cost of this full-resolution step.
+        limit2 = (limit * limit).astype(np.float32)
+        grid32 = [np.ascontiguousarray(grid[..., a], dtype=np.float32) for a in range(3)]
+        pts32 = points.astype(np.float32, copy=False)
         for dr in range(s):
             for dc in range(s):
-                sub = points[dr::s, dc::s]
+                sub = pts32[dr::s, dc::s]
                 sh, sw = sub.shape[:2]
-                gp = grid[:sh, :sw]
-                gap = _norm3(*(sub[..., a] - gp[..., a] for a in range(3)))
+                dx = sub[..., 0] - grid32[0][:sh, :sw]
+                dy = sub[..., 1] - grid32[1][:sh, :sw]
+                dz = sub[..., 2] - grid32[2][:sh, :sw]
                 with np.errstate(invalid='ignore'):
-                    near = gap <= limit[:sh, :sw]  # NaN (invalid pixel or node): False
+                    near = dx * dx + dy * dy + dz * dz <= limit2[:sh, :sw]  # NaN: False
                 labels[dr::s, dc::s] = np.where(near, node_labels[:sh, :sw], UNLABELLED)
         rows = np.minimum(np.arange(h) // s, gh - 1)
         cols = np.minimum(np.arange(w) // s, gw - 1)
