@@ -1,0 +1,127 @@
+"""Ranking the placements of one object in one area (thesis Sec. 7.3.1, Fig. 7.2).
+
+Sample collision-free candidates from the clouds, compute their features,
+score them with a learned linear model (one weight vector, or one per task
+combined by voting) and return the best ``top_k``.
+
+A :class:`PlacementModel` holds the learned weights in raw feature units and
+is saved as ``.npz`` (``np.load(..., allow_pickle=False)``).
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from placing_node.candidates import CandidateSettings, sample_candidates
+from placing_node.clouds import PlacingInputError, check_cloud
+from placing_node.features import FeatureSettings, placement_features
+from placing_node.svm import vote
+
+
+class PlacementModel:
+    """Linear placing scores ``X @ coef.T + intercept`` for r >= 1 tasks.
+
+    Parameters
+    ----------
+    coef : (r, p) float, weights on raw features
+    intercept : (r,) float
+    tasks : sequence of r str, names of the tasks (object|area pairs)
+    """
+
+    def __init__(self, coef, intercept, tasks):
+        coef = np.atleast_2d(np.asarray(coef, dtype=float))
+        intercept = np.atleast_1d(np.asarray(intercept, dtype=float))
+        if intercept.shape != (coef.shape[0],):
+            raise ValueError(f'intercept: expected ({coef.shape[0]},), got {intercept.shape}')
+        if len(tasks) != coef.shape[0]:
+            raise ValueError(f'tasks: expected {coef.shape[0]} names, got {len(tasks)}')
+        self.coef = coef
+        self.intercept = intercept
+        self.tasks = [str(t) for t in tasks]
+
+    @classmethod
+    def from_estimator(cls, estimator, tasks=None):
+        """Convert a fitted LinearSVM, IndependentSVMs or SharedSparsitySVM."""
+        if hasattr(estimator, 'models_'):
+            parts = [cls.from_estimator(m) for m in estimator.models_]
+            coef = np.concatenate([p.coef for p in parts])
+            intercept = np.concatenate([p.intercept for p in parts])
+            return cls(coef, intercept, tasks if tasks is not None else list(map(str, estimator.tasks_)))
+        sc = estimator.scaler_
+        theta = np.atleast_2d(estimator.coef_) / sc.scale_
+        b = np.atleast_1d(estimator.intercept_) - theta @ sc.mean_
+        names = tasks if tasks is not None else list(map(str, getattr(estimator, 'tasks_', ['joint'])))
+        return cls(theta, b, names)
+
+    def task_scores(self, X):
+        """Per-task margins (n, r)."""
+        X = np.asarray(X, dtype=float)
+        if X.ndim != 2 or X.shape[1] != self.coef.shape[1]:
+            raise ValueError(f'X: expected (n, {self.coef.shape[1]}) features, got {X.shape}')
+        return X @ self.coef.T + self.intercept
+
+    def score(self, X):
+        """One score per row: the margin for one task, :func:`vote` for several."""
+        s = self.task_scores(X)
+        return s[:, 0] if s.shape[1] == 1 else vote(s)
+
+    def save(self, path):
+        np.savez(path, coef=self.coef, intercept=self.intercept, tasks=np.array(self.tasks))
+
+    @classmethod
+    def load(cls, path):
+        with np.load(path, allow_pickle=False) as f:
+            return cls(f['coef'], f['intercept'], list(f['tasks']))
+
+
+@dataclass(frozen=True)
+class RankSettings:
+    """Ranking settings: number of candidates sampled, and the sub-settings."""
+
+    n_candidates: int = 300
+    candidates: CandidateSettings = CandidateSettings()
+    features: FeatureSettings = FeatureSettings()
+
+
+@dataclass(frozen=True)
+class RankedPlacements:
+    """The best placements, best first.
+
+    Attributes
+    ----------
+    rotations : (k, 3, 3) float, object-to-area rotations
+    translations : (k, 3) float, metres
+    scores : (k,) float
+    """
+
+    rotations: np.ndarray
+    translations: np.ndarray
+    scores: np.ndarray
+
+
+def rank_placements(object_points, area_points, model, top_k, rng, settings=RankSettings()):
+    """Rank sampled placements of an object cloud in an area cloud.
+
+    Parameters
+    ----------
+    object_points : (n_o, 3) float, metres, object frame
+    area_points : (n_a, 3) float, metres, area frame (z up)
+    model : PlacementModel
+    top_k : int >= 1
+    rng : numpy.random.Generator (candidate sampling)
+
+    Raises
+    ------
+    PlacingInputError
+        Empty, non-finite or degenerate clouds, an object larger than its
+        area, or no supported placement.
+    """
+    object_points = check_cloud(object_points, 'object_points')
+    area_points = check_cloud(area_points, 'area_points')
+    if top_k < 1:
+        raise PlacingInputError(f'top_k: expected >= 1, got {top_k}')
+    rot, trans = sample_candidates(object_points, area_points, settings.n_candidates, rng, settings.candidates)
+    X = placement_features(object_points, area_points, rot, trans, settings.features)
+    scores = model.score(X)
+    order = np.argsort(-scores, kind='stable')[:top_k]
+    return RankedPlacements(rot[order], trans[order], scores[order])

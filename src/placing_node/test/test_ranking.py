@@ -1,0 +1,88 @@
+"""Ranking one object in one area with a saved model."""
+
+import numpy as np
+import pytest
+
+from placing_node.clouds import PlacingInputError
+from placing_node.ranking import PlacementModel, RankSettings, rank_placements
+from placing_node.svm import IndependentSVMs, LinearSVM, SharedSparsitySVM
+
+
+def _data(seed=0):
+    rng = np.random.default_rng(seed)
+    X = rng.normal(size=(200, 145)) * rng.uniform(0.1, 10, 145) + rng.normal(size=145)
+    y = X[:, 0] / np.std(X[:, 0]) + 0.3 * rng.normal(size=200) > 0
+    return X, y, np.repeat([0, 1], 100)
+
+
+@pytest.mark.parametrize('kind', ['linear', 'indep', 'shared'])
+def test_model_conversion_reproduces_the_estimator(kind, tmp_path):
+    X, y, tasks = _data()
+    if kind == 'linear':
+        est = LinearSVM(C=0.1, max_iter=300).fit(X, y)
+    elif kind == 'indep':
+        est = IndependentSVMs(C=0.1, max_iter=300).fit(X, y, tasks)
+    else:
+        est = SharedSparsitySVM(C=0.1, max_iter=300).fit(X, y, tasks)
+    model = PlacementModel.from_estimator(est)
+    np.testing.assert_allclose(model.score(X), est.decision_function(X), rtol=1e-9, atol=1e-9)
+    path = tmp_path / 'model.npz'
+    model.save(path)
+    again = PlacementModel.load(path)
+    np.testing.assert_array_equal(again.score(X), model.score(X))
+    assert again.tasks == model.tasks
+
+
+def _plane():
+    g = np.arange(-0.2, 0.2001, 0.008)
+    xx, yy = np.meshgrid(g, g)
+    return np.column_stack([xx.ravel(), yy.ravel(), 0.001 * np.sin(7 * xx.ravel())])
+
+
+def _box():
+    rng = np.random.default_rng(2)
+    pts = rng.uniform(-1, 1, (600, 3))
+    pts[np.arange(600), rng.integers(0, 3, 600)] = rng.choice([-1.0, 1.0], 600)
+    return pts * (0.04, 0.03, 0.02)
+
+
+def test_ranking_returns_the_best_top_k():
+    # a model that prefers low falling distance and a wide contact spread
+    coef = np.zeros(145)
+    coef[0], coef[1] = -100.0, 1000.0
+    model = PlacementModel(coef, [0.0], ['hand'])
+    ranked = rank_placements(_box(), _plane(), model, top_k=5, rng=np.random.default_rng(0),
+                             settings=RankSettings(n_candidates=60))
+    assert ranked.rotations.shape == (5, 3, 3) and ranked.translations.shape == (5, 3)
+    assert np.all(np.diff(ranked.scores) <= 0)
+    again = rank_placements(_box(), _plane(), model, top_k=5, rng=np.random.default_rng(0),
+                            settings=RankSettings(n_candidates=60))
+    np.testing.assert_array_equal(ranked.translations, again.translations)
+
+
+@pytest.mark.parametrize('obj, area, match', [
+    (np.zeros((0, 3)), None, 'at least'),
+    (np.full((10, 3), np.nan), None, 'NaN'),
+    (np.ones((1, 3)), None, 'at least'),
+    (np.outer(np.linspace(0, 0.1, 30), (1.0, 1.0, 0.0)), None, 'degenerate'),
+    (None, np.ones((50, 3)), 'degenerate'),
+    ('big', None, 'larger than its area'),
+])
+def test_bad_requests_raise_a_placing_input_error(obj, area, match):
+    model = PlacementModel(np.zeros(145), [0.0], ['hand'])
+    if isinstance(obj, str):
+        obj = _box() * 20.0
+    obj = _box() if obj is None else obj
+    area = _plane() if area is None else area
+    with pytest.raises(PlacingInputError, match=match):
+        rank_placements(obj, area, model, top_k=3, rng=np.random.default_rng(0),
+                        settings=RankSettings(n_candidates=10))
+
+
+def test_model_rejects_bad_shapes():
+    with pytest.raises(ValueError, match='intercept'):
+        PlacementModel(np.zeros((2, 145)), [0.0], ['a', 'b'])
+    with pytest.raises(ValueError, match='tasks'):
+        PlacementModel(np.zeros((2, 145)), [0.0, 0.0], ['a'])
+    with pytest.raises(ValueError, match='X'):
+        PlacementModel(np.zeros(145), [0.0], ['a']).score(np.zeros((3, 10)))
