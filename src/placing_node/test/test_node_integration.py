@@ -1,0 +1,137 @@
+"""placing_node as a separate process, over DDS: ranking, and bad input answered, not crashed on."""
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+import numpy as np
+import pytest
+
+pytestmark = pytest.mark.integration
+
+rclpy = pytest.importorskip('rclpy', reason='ROS 2 is not importable: source ros2_ws/env.sh')
+try:
+    from scene_interfaces.msg import PlacingItem
+    from scene_interfaces.srv import PlanPlacements
+except ImportError:   # pragma: no cover - depends on the environment
+    pytest.skip('scene_interfaces is not built: run bash ros2_ws/setup.sh and source ros2_ws/env.sh',
+                allow_module_level=True)
+
+from placing_node.conversion import cloud_points, points_to_cloud, pose_arrays, pose_msg  # noqa: E402
+from placing_node.ranking import PlacementModel  # noqa: E402
+
+
+def _wait(predicate, timeout, interval=0.1):
+    deadline = time.monotonic() + timeout
+    while not predicate() and time.monotonic() < deadline:
+        time.sleep(interval)
+    return predicate()
+
+
+def _plane():
+    g = np.arange(-0.2, 0.2001, 0.01)
+    xx, yy = np.meshgrid(g, g)
+    return np.column_stack([xx.ravel(), yy.ravel(), 0.7 + 0.001 * np.sin(9 * xx.ravel())])
+
+
+def _box(scale=1.0):
+    rng = np.random.default_rng(2)
+    pts = rng.uniform(-1, 1, (400, 3))
+    pts[np.arange(400), rng.integers(0, 3, 400)] = rng.choice([-1.0, 1.0], 400)
+    return pts * (0.04, 0.03, 0.02) * scale + (1.0, 2.0, 0.9)
+
+
+def test_cloud_and_pose_round_trip():
+    pts = _box()
+    np.testing.assert_allclose(cloud_points(points_to_cloud(pts)), pts.astype(np.float32), rtol=0, atol=0)
+    with_nan = np.concatenate([pts, [[np.nan, 0, 0]]])
+    assert len(cloud_points(points_to_cloud(with_nan))) == len(pts)
+    from scipy.spatial.transform import Rotation
+    rot = Rotation.from_euler('xyz', (0.3, -0.2, 1.0)).as_matrix()
+    r2, t2 = pose_arrays(pose_msg(rot, (1.0, 2.0, 3.0)))
+    np.testing.assert_allclose(r2, rot, atol=1e-12)
+    np.testing.assert_allclose(t2, (1.0, 2.0, 3.0))
+
+
+@pytest.fixture(scope='module')
+def node_process(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp('placing')
+    coef = np.zeros(145)
+    coef[0] = -100.0  # prefer a short fall
+    model = tmp / 'model.npz'
+    PlacementModel(coef, [0.0], ['hand']).save(model)
+    env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
+               ROS_DOMAIN_ID=os.environ.get('ROS_DOMAIN_ID', '44'))
+    os.environ.update(ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', ROS_DOMAIN_ID=env['ROS_DOMAIN_ID'])
+    log = open(tmp / 'placing_node.log', 'wb')
+    proc = subprocess.Popen([sys.executable, '-m', 'placing_node.node', '--ros-args',
+                             '-p', f'model_path:={model}', '-p', 'n_candidates:=50'],
+                            env=env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
+    yield proc
+    if proc.poll() is None:
+        proc.send_signal(signal.SIGINT)
+        try:
+            proc.wait(timeout=20)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
+    log.close()
+
+
+@pytest.fixture(scope='module')
+def client_node(node_process):
+    from rclpy.executors import SingleThreadedExecutor
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    node = rclpy.create_node('placing_test_probe', context=context)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    thread = threading.Thread(target=executor.spin, daemon=True)
+    thread.start()
+    client = node.create_client(PlanPlacements, '/plan_placements')
+    assert client.wait_for_service(timeout_sec=60.0), 'plan_placements did not appear'
+    yield client
+    executor.shutdown()
+    node.destroy_node()
+    rclpy.try_shutdown(context=context)
+    thread.join(timeout=5)
+
+
+def _request(objects, areas, top_k=3):
+    req = PlanPlacements.Request()
+    req.objects = [PlacingItem(id=f'o{i}', item_class='box', cloud=points_to_cloud(p)) for i, p in enumerate(objects)]
+    req.areas = [PlacingItem(id=f'a{i}', item_class='table', cloud=points_to_cloud(p)) for i, p in enumerate(areas)]
+    req.top_k = top_k
+    return req
+
+
+def _call(client, request, timeout=60.0):
+    future = client.call_async(request)
+    assert _wait(future.done, timeout), 'plan_placements did not answer'
+    return future.result()
+
+
+def test_ranks_placements_and_answers_bad_input(client_node, node_process):
+    ok = _call(client_node, _request([_box()], [_plane()]))
+    assert ok.success, ok.message
+    assert len(ok.placements) == 3
+    scores = [p.score for p in ok.placements]
+    assert scores == sorted(scores, reverse=True)
+    assert ok.placements[0].object_id == 'o0' and ok.placements[0].target_id == 'a0'
+    assert abs(ok.placements[0].pose.position.z - 0.7) < 0.1  # on the table top
+    collinear = np.outer(np.linspace(0, 0.1, 30), (1.0, 1.0, 0.0))
+    for req, words in ((_request([np.zeros((0, 3))], [_plane()]), 'empty'),
+                       (_request([np.full((20, 3), np.nan)], [_plane()]), 'empty'),
+                       (_request([np.ones((1, 3))], [_plane()]), 'at least'),
+                       (_request([collinear], [_plane()]), 'degenerate'),
+                       (_request([_box(scale=20.0)], [_plane()]), 'larger than its area'),
+                       (_request([_box(), _box()], [_plane()]), 'exactly one object')):
+        bad = _call(client_node, req)
+        assert not bad.success and words in bad.message, bad.message
+        assert node_process.poll() is None
+    again = _call(client_node, _request([_box()], [_plane()], top_k=0))
+    assert again.success and len(again.placements) == 5  # top_k 0: the node's default
