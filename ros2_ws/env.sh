@@ -20,6 +20,8 @@ fi
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
 export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-40}"
 export RMW_IMPLEMENTATION="${RMW_IMPLEMENTATION:-rmw_fastrtps_cpp}"
+# Large shared-memory segments (4.9 MB clouds) and UDP on loopback only; see the file.
+export FASTRTPS_DEFAULT_PROFILES_FILE="${FASTRTPS_DEFAULT_PROFILES_FILE:-$_hh_ws/config/fastdds_loopback.xml}"
 export HH_WORKSPACE="$_hh_ws"
 export HH_REPO_ROOT="$(dirname "$_hh_ws")"
 export SHARED_DATA_DIR="${SHARED_DATA_DIR:-$HH_REPO_ROOT/../shared/data}"

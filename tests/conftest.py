@@ -35,7 +35,8 @@ def launch_graph(installed_workspace, tmp_path):
     graphs = []
 
     def start(name: str, *arguments: str) -> LaunchedGraph:
-        graph = LaunchedGraph(LAUNCH / name, *arguments, log_path=tmp_path / f'{name}.log')
+        path = LAUNCH / name if '/' not in name else Path(name)
+        graph = LaunchedGraph(path, *arguments, log_path=tmp_path / f'{path.name}.log')
         graphs.append(graph)
         return graph
 
