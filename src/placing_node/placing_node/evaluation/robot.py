@@ -1,0 +1,144 @@
+"""Simulated robot experiment: an analogue of thesis Table 7.3 (Sec. 7.5.6).
+
+For each object-area pair and each of ``--trials`` trials, the object and
+the area are perceived afresh (new sensor noise and view azimuths), the NENO
+shared-sparsity model (trained without the pair's object and area) ranks
+sampled placements, and a simulated gripper executes the top one: the object
+is held by a fixed constraint that is moved kinematically from 10 cm above
+the placement down to it in 0.5 s, then released; after 2 s more it must
+have stayed within the labeller's bounds (P_stability) and be in a preferred
+orientation (P_preference).  With the pre-check, each ranked placement is
+first simulated with the object models (the thesis's "w/ obj models") and
+the first one that stays is executed; R0 is its rank.
+
+The gripper stands in for the robot arms, which come later: it has no
+fingers and no collision geometry.
+
+    python -m placing_node.evaluation.robot --data out/placing/dataset.npz --seed 0 --quick
+"""
+
+import argparse
+import json
+import os
+import time
+
+import numpy as np
+import pybullet as pb
+from scipy.spatial.transform import Rotation
+
+from placing_node import catalog
+from placing_node.dataset import perceive
+from placing_node.evaluation.learning import HYPER, fit_neno
+from placing_node.dataset import load_dataset
+from placing_node.labeller import LabelSettings, StabilityLabeller
+from placing_node.preferences import preferred
+from placing_node.ranking import PlacementModel, RankSettings, rank_placements
+from placing_node.world import PhysicsWorld
+
+
+def execute(object_model, area_model, rotation, translation, settings=LabelSettings(),
+            approach=0.10, approach_time=0.5):
+    """Carry the object down to a placement with a kinematic gripper and release it.
+
+    Returns
+    -------
+    stable : bool
+    final_rotation : (3, 3) float
+    """
+    with PhysicsWorld(time_step=settings.time_step) as world:
+        c = world.client
+        world.add(area_model)
+        quat = Rotation.from_matrix(rotation).as_quat()
+        start = np.asarray(translation) + (0.0, 0.0, approach)
+        body = world.add(object_model, position=start, quaternion=quat)
+        grip = pb.createConstraint(body, -1, -1, -1, pb.JOINT_FIXED, (0, 0, 0), (0, 0, 0), start,
+                                   childFrameOrientation=quat, physicsClientId=c)
+        n = int(round(approach_time / settings.time_step))
+        for k in range(1, n + 1):
+            pivot = start + (np.asarray(translation) - start) * k / n
+            pb.changeConstraint(grip, jointChildPivot=pivot, jointChildFrameOrientation=quat,
+                                maxForce=50.0, physicsClientId=c)
+            world.step()
+        pb.removeConstraint(grip, physicsClientId=c)
+        p0 = world.pose(body)
+        q0 = Rotation.from_quat(p0.quaternion)
+        ok = True
+        for step in range(1, int(round(settings.duration / settings.time_step)) + 1):
+            world.step()
+            if step % settings.check_every == 0:
+                p = world.pose(body)
+                angle = (Rotation.from_quat(p.quaternion) * q0.inv()).magnitude()
+                ok &= (np.linalg.norm(p.position - p0.position) <= settings.max_translation
+                       and np.rad2deg(angle) <= settings.max_rotation_deg)
+        final = Rotation.from_quat(world.pose(body).quaternion).as_matrix()
+    return bool(ok), final
+
+
+def run_pair(data, pair_index, trials, rng, max_iter, n_candidates=300, max_checks=30, log=print):
+    name = data['pair_names'][pair_index]
+    o, a = name.split('|')
+    obj, area = catalog.build_object(o), catalog.build_area(a)
+    model = PlacementModel.from_estimator(fit_neno('shared', data, pair_index, np.arange(data['X'].shape[1]),
+                                                   max_iter))
+    res = {'without': [], 'with': [], 'R0': []}
+    with StabilityLabeller(obj, area, LabelSettings(batch=1)) as checker:
+        for _ in range(trials):
+            oc, ac = perceive(obj, rng), perceive(area, rng)
+            ranked = rank_placements(oc, ac, model, n_candidates, rng, RankSettings(n_candidates=n_candidates))
+            for mode in ('without', 'with'):
+                pick = 0
+                if mode == 'with':
+                    pick = None
+                    for k in range(min(max_checks, len(ranked.scores))):
+                        st, col, _ = checker.label(ranked.rotations[k:k + 1], ranked.translations[k:k + 1])
+                        if st[0] and not col[0]:
+                            pick = k
+                            break
+                    if pick is None:
+                        pick = 0  # nothing passed: execute the top one anyway
+                    res['R0'].append(pick + 1)
+                stable, final = execute(obj, area, ranked.rotations[pick], ranked.translations[pick])
+                pref = bool(preferred(obj, a, final[None])[0])
+                res[mode].append((stable, stable and pref))
+    out = {'pair': name}
+    for mode in ('without', 'with'):
+        arr = np.array(res[mode], dtype=float)
+        out[f'Ps_{mode}'] = 100 * arr[:, 0].mean()
+        out[f'Pp_{mode}'] = 100 * arr[:, 1].mean()
+    out['R0_with'] = float(np.mean(res['R0']))
+    log(f"{name}: without check Ps {out['Ps_without']:.0f}% Pp {out['Pp_without']:.0f}%; "
+        f"with check R0 {out['R0_with']:.1f} Ps {out['Ps_with']:.0f}% Pp {out['Pp_with']:.0f}%")
+    return out
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument('--data', default='out/placing/dataset.npz')
+    parser.add_argument('--seed', type=int, default=0)
+    parser.add_argument('--trials', type=int, default=10)
+    parser.add_argument('--quick', action='store_true', help='4 pairs, 2 trials, 500 solver iterations')
+    parser.add_argument('--max-iter', type=int, default=3000)
+    parser.add_argument('--out', default='out/placing/robot.json')
+    args = parser.parse_args(argv)
+    data = load_dataset(args.data)
+    rng = np.random.default_rng(args.seed)
+    pairs = [0, 1, 17, 23] if args.quick else range(len(data['pair_names']))
+    trials = 2 if args.quick else args.trials
+    t0 = time.time()
+    rows = [run_pair(data, p, trials, rng, 500 if args.quick else args.max_iter) for p in pairs]
+    os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
+    with open(args.out, 'w') as f:
+        json.dump({'hyperparameters': HYPER, 'seed': args.seed, 'trials': trials, 'rows': rows}, f, indent=1)
+    print(f'\n| pair | Ps w/o check (%) | Pp w/o check (%) | R0 with check | Ps with check (%) | Pp with check (%) |')
+    print('|---|---|---|---|---|---|')
+    for r in rows:
+        print(f"| {r['pair']} | {r['Ps_without']:.0f} | {r['Pp_without']:.0f} | {r['R0_with']:.1f} | "
+              f"{r['Ps_with']:.0f} | {r['Pp_with']:.0f} |")
+    m = {k: np.mean([r[k] for r in rows]) for k in rows[0] if k != 'pair'}
+    print(f"| average | {m['Ps_without']:.0f} | {m['Pp_without']:.0f} | {m['R0_with']:.1f} | "
+          f"{m['Ps_with']:.0f} | {m['Pp_with']:.0f} |")
+    print(f'({len(rows)} pairs x {trials} trials in {time.time() - t0:.0f} s)')
+
+
+if __name__ == '__main__':
+    main()
