@@ -23,6 +23,7 @@ setup(
     entry_points={
         'console_scripts': [
             'sim_bridge = sim_bridge.node:main',
+            'sim_bridge_export = sim_bridge.dataset_export:main',
         ],
     },
 )

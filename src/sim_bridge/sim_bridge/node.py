@@ -1,36 +1,51 @@
 """sim_bridge: the simulated robot's sensors and world.
 
-Publishes (all at ``rate_hz``)
+Publishes (all at ``rate_hz``, with one header stamp per frame)
     ``camera/depth/points``  sensor_msgs/PointCloud2 (x, y, z, rgb; world frame;
                              NaN where there is no return), SensorDataQoS
     ``camera/color/image_raw``  sensor_msgs/Image rgb8, SensorDataQoS
     ``camera/depth/image_raw``  sensor_msgs/Image 32FC1 metres, SensorDataQoS
     ``camera/camera_info``      sensor_msgs/CameraInfo, SensorDataQoS
     ``camera/pose``             geometry_msgs/PoseStamped, optical frame in world
-Services
-    ``reset_scene``  std_srvs/Trigger: rebuild the world from scratch
+    ``sim/ground_truth``        scene_interfaces/SceneGroundTruth, per pixel of the cloud
+                                with the same stamp; reliable, transient local (latched),
+                                depth 1; for evaluation only
+Services (one at a time; the camera keeps publishing while they run)
+    ``reset_scene``    std_srvs/Trigger: rebuild the current scene from its description
+    ``load_scene``     scene_interfaces/LoadScene: a scene file (``path``) or JSON
+    ``generate_scene`` scene_interfaces/GenerateScene: a procedural room by type and seed
+    ``add_object``     scene_interfaces/LoadScene: ``scene_json`` holds one object, an item
+                       of the scene format (docs/scene_format.md)
+    ``remove_object``  scene_interfaces/LoadScene: ``scene_json`` is ``{"id": "<object id>"}``
+Moving the camera
+    set the parameters ``camera_eye`` and/or ``camera_target`` (``ros2 param set``); a pose
+    outside the room or inside furniture is refused with the reason.
 """
 from __future__ import annotations
 
+import json
 import sys
-import threading
 from dataclasses import dataclass
 
 import numpy as np
 import rclpy
 from geometry_msgs.msg import PoseStamped
-from rcl_interfaces.msg import ParameterDescriptor
+from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
 from rclpy.node import Node
-from rclpy.qos import qos_profile_sensor_data
+from rclpy.parameter import Parameter
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
+from scene_interfaces.msg import SceneGroundTruth
+from scene_interfaces.srv import GenerateScene, LoadScene
 from sensor_msgs.msg import CameraInfo, Image, PointCloud2
 from std_msgs.msg import Header
 from std_srvs.srv import Trigger
 
 from . import image_conversion
-from .kinect import SimulatedKinect, look_at
-from .tabletop_world import TabletopWorld
+from .ground_truth_conversion import ground_truth_message
+from .scene_format import SceneError
+from .simulator import Simulator
 
 _PARAMETERS = {
     'rate_hz': (5.0, 'Publication rate of the camera topics, Hz (0 < rate <= 30).'),
@@ -40,12 +55,24 @@ _PARAMETERS = {
     'noise': (True, 'Apply the Kinect depth noise and disparity quantisation.'),
     'seed': (0, 'Seed of the depth noise.'),
     'publish_images': (True, 'Also publish the colour and depth images and camera info.'),
+    'publish_ground_truth': (True, 'Publish sim/ground_truth with every frame.'),
+    'scene_file': ('', 'Scene file to load at start-up (empty: see room_type).'),
+    'room_type': ('', 'Room to generate at start-up when scene_file is empty: office, kitchen, '
+                      'living_room or bedroom (empty: the tabletop demo room).'),
+    'room_seed': (0, 'Layout seed of the generated start-up room (>= 0).'),
+    'arrangement': (0, 'Arrangement index of the generated start-up room (>= 0).'),
 }
+
+#: Latched: a late subscriber gets the last ground truth.
+LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+# What a bad request can raise; anything else is a bug and propagates.
+_BAD_INPUT = (SceneError, ValueError, KeyError, OSError)
 
 
 @dataclass(frozen=True)
 class SimBridgeConfig:
-    """Parameters of the node, read once at start-up."""
+    """Parameters of the node, read once at start-up (the camera can move later)."""
 
     rate_hz: float
     frame_id: str
@@ -54,6 +81,11 @@ class SimBridgeConfig:
     noise: bool
     seed: int
     publish_images: bool
+    publish_ground_truth: bool
+    scene_file: str
+    room_type: str
+    room_seed: int
+    arrangement: int
 
     def __post_init__(self):
         if not 0.0 < self.rate_hz <= 30.0:
@@ -61,10 +93,17 @@ class SimBridgeConfig:
         for name in ('camera_eye', 'camera_target'):
             if len(getattr(self, name)) != 3:
                 raise ValueError(f'{name}: expected [x, y, z] metres, got {getattr(self, name)}')
+        if self.room_seed < 0 or self.arrangement < 0:
+            raise ValueError(f'room_seed, arrangement: expected >= 0, got {self.room_seed}, '
+                             f'{self.arrangement}')
+
+
+def _error_text(exc: BaseException) -> str:
+    return str(exc.args[0]) if isinstance(exc, KeyError) and exc.args else str(exc)
 
 
 class SimBridgeNode(Node):
-    """Render the tabletop world with the simulated Kinect and publish it."""
+    """Render the current world with the simulated Kinect and publish it with its truth."""
 
     def __init__(self):
         super().__init__('sim_bridge')
@@ -75,31 +114,46 @@ class SimBridgeNode(Node):
         values['camera_target'] = tuple(float(v) for v in values['camera_target'])
         self.config = SimBridgeConfig(**values)
 
-        self._lock = threading.Lock()
         self._frames = 0
-        self._build_world()
+        self._sim = Simulator(self.config.camera_eye, self.config.camera_target,
+                              noise=self.config.noise, seed=self.config.seed)
+        self._load_start_scene()
         self._cloud_pub = self.create_publisher(PointCloud2, 'camera/depth/points',
                                                 qos_profile_sensor_data)
         self._rgb_pub = self.create_publisher(Image, 'camera/color/image_raw', qos_profile_sensor_data)
         self._depth_pub = self.create_publisher(Image, 'camera/depth/image_raw', qos_profile_sensor_data)
         self._info_pub = self.create_publisher(CameraInfo, 'camera/camera_info', qos_profile_sensor_data)
         self._pose_pub = self.create_publisher(PoseStamped, 'camera/pose', 10)
+        self._truth_pub = self.create_publisher(SceneGroundTruth, 'sim/ground_truth', LATCHED_QOS)
         self.create_timer(1.0 / self.config.rate_hz, self._on_timer,
                           callback_group=MutuallyExclusiveCallbackGroup())
-        self.create_service(Trigger, 'reset_scene', self._on_reset,
-                            callback_group=MutuallyExclusiveCallbackGroup())
-        self.get_logger().info(f'publishing camera/depth/points at {self.config.rate_hz} Hz')
+        services = MutuallyExclusiveCallbackGroup()
+        self.create_service(Trigger, 'reset_scene', self._on_reset, callback_group=services)
+        self.create_service(LoadScene, 'load_scene', self._on_load, callback_group=services)
+        self.create_service(GenerateScene, 'generate_scene', self._on_generate,
+                            callback_group=services)
+        self.create_service(LoadScene, 'add_object', self._on_add_object, callback_group=services)
+        self.create_service(LoadScene, 'remove_object', self._on_remove_object,
+                            callback_group=services)
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+        self.get_logger().info(f'publishing camera/depth/points at {self.config.rate_hz} Hz '
+                               f'from {self._sim.scene_id}')
 
-    def _build_world(self):
-        self._world = TabletopWorld()
-        self._kinect = SimulatedKinect(self._world.client_id, noise=self.config.noise,
-                                       random_state=self.config.seed)
-        self._camera_pose = look_at(np.asarray(self.config.camera_eye),
-                                    np.asarray(self.config.camera_target))
+    def _load_start_scene(self):
+        c = self.config
+        if c.scene_file:
+            message = self._sim.load_file(c.scene_file)
+        elif c.room_type:
+            message = self._sim.generate(c.room_type, c.room_seed, c.arrangement)
+        else:
+            return
+        self.get_logger().info(message)
+
+    # ------------------------------------------------------------------ publishing
 
     def _on_timer(self):
-        with self._lock:
-            frame = self._kinect.capture(self._camera_pose)
+        capture = self._sim.capture()
+        frame = capture.frame
         header = Header(stamp=self.get_clock().now().to_msg(), frame_id=self.config.frame_id)
         self._cloud_pub.publish(image_conversion.world_cloud(frame, header))
         self._pose_pub.publish(image_conversion.camera_pose(frame, header))
@@ -107,20 +161,96 @@ class SimBridgeNode(Node):
             optical = Header(stamp=header.stamp, frame_id='camera_optical_frame')
             self._rgb_pub.publish(image_conversion.rgb_image(frame, optical))
             self._depth_pub.publish(image_conversion.depth_image(frame, optical))
-            self._info_pub.publish(image_conversion.camera_info(self._kinect.intrinsics, optical))
+            self._info_pub.publish(image_conversion.camera_info(self._sim.intrinsics, optical))
+        if self.config.publish_ground_truth:
+            self._truth_pub.publish(ground_truth_message(capture, header))
         self._frames += 1
         self.get_logger().debug(f'frame {self._frames}')
 
-    def _on_reset(self, request, response):
-        with self._lock:
-            self._world.close()
-            self._build_world()
-        response.success, response.message = True, 'world rebuilt'
+    # ------------------------------------------------------------------ services
+
+    def _answer(self, response, action, *args):
+        """Run an edit of the simulator; bad input becomes success=False with the reason."""
+        try:
+            response.message = action(*args)
+            response.success = True
+        except _BAD_INPUT as exc:
+            response.success, response.message = False, _error_text(exc)
+            self.get_logger().warning(f'refused: {response.message}')
+        else:
+            self.get_logger().info(response.message)
+            self._sync_camera_parameters()
+        if hasattr(response, 'scene_id'):
+            response.scene_id = self._sim.scene_id
         return response
 
+    def _sync_camera_parameters(self):
+        """Make camera_eye / camera_target show the camera the simulator chose."""
+        pose = self._sim.camera_pose
+        eye, forward = pose[:3, 3], pose[:3, 2]
+        self.set_parameters([Parameter('camera_eye', value=[float(v) for v in eye]),
+                             Parameter('camera_target',
+                                       value=[float(v) for v in eye + 2.0 * forward])])
+
+    def _on_reset(self, request, response):
+        return self._answer(response, self._sim.reset)
+
+    def _on_load(self, request, response):
+        if bool(request.path) == bool(request.scene_json):
+            response.success = False
+            response.message = 'set exactly one of path and scene_json'
+            response.scene_id = self._sim.scene_id
+            return response
+        if request.path:
+            return self._answer(response, self._sim.load_file, request.path)
+        return self._answer(response, self._sim.load_json, request.scene_json)
+
+    def _on_generate(self, request, response):
+        self._answer(response, self._sim.generate, request.room_type, int(request.seed),
+                     int(request.arrangement))
+        if response.success:
+            response.scene_json = self._sim.scene_json
+        return response
+
+    def _on_add_object(self, request, response):
+        return self._answer(response, self._sim.add_object, request.scene_json)
+
+    def _on_remove_object(self, request, response):
+        def remove(text):
+            try:
+                data = json.loads(text)
+            except json.JSONDecodeError:
+                raise ValueError('scene_json: expected {"id": "<object id>"}') from None
+            if not isinstance(data, dict) or not isinstance(data.get('id'), str):
+                raise ValueError('scene_json: expected {"id": "<object id>"}')
+            return self._sim.remove_object(data['id'])
+        return self._answer(response, remove, request.scene_json)
+
+    def _on_set_parameters(self, parameters):
+        """Move the camera when camera_eye / camera_target change; refuse bad poses."""
+        new = {p.name: p.value for p in parameters}
+        if 'camera_eye' not in new and 'camera_target' not in new:
+            fixed = sorted(set(new) & (set(_PARAMETERS) - {'camera_eye', 'camera_target'}))
+            if fixed:
+                return SetParametersResult(successful=False,
+                                           reason=f'{", ".join(fixed)}: read at start-up only')
+            return SetParametersResult(successful=True)
+        eye = new.get('camera_eye', self.get_parameter('camera_eye').value)
+        target = new.get('camera_target', self.get_parameter('camera_target').value)
+        try:
+            eye = np.asarray(list(eye), dtype=float)
+            target = np.asarray(list(target), dtype=float)
+            if eye.shape != (3,) or target.shape != (3,):
+                raise ValueError('camera_eye, camera_target: expected [x, y, z] metres')
+            message = self._sim.move_camera(eye, target)
+        except (ValueError, TypeError) as exc:
+            self.get_logger().warning(f'camera move refused: {exc}')
+            return SetParametersResult(successful=False, reason=str(exc))
+        self.get_logger().info(message)
+        return SetParametersResult(successful=True)
+
     def destroy_node(self):
-        with self._lock:
-            self._world.close()
+        self._sim.close()
         return super().destroy_node()
 
 

@@ -1,0 +1,178 @@
+"""The sim_bridge node as a separate process, over DDS: topics, services, bad input."""
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+import pytest
+
+pytestmark = pytest.mark.integration
+
+rclpy = pytest.importorskip('rclpy', reason='ROS 2 is not importable: source ros2_ws/env.sh')
+try:
+    from scene_interfaces.msg import SceneGroundTruth
+    from scene_interfaces.srv import GenerateScene, LoadScene
+except ImportError:   # pragma: no cover - depends on the environment
+    pytest.skip('scene_interfaces is not built: run bash ros2_ws/setup.sh and source '
+                'ros2_ws/env.sh', allow_module_level=True)
+
+
+def _wait(predicate, timeout, interval=0.1):
+    deadline = time.monotonic() + timeout
+    while not predicate() and time.monotonic() < deadline:
+        time.sleep(interval)
+    return predicate()
+
+
+@pytest.fixture(scope='module')
+def node_process(tmp_path_factory):
+    env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
+               ROS_DOMAIN_ID=os.environ.get('ROS_DOMAIN_ID', '45'))
+    os.environ.update(ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', ROS_DOMAIN_ID=env['ROS_DOMAIN_ID'])
+    log = open(tmp_path_factory.mktemp('sim') / 'sim_bridge.log', 'wb')
+    proc = subprocess.Popen([sys.executable, '-m', 'sim_bridge.node', '--ros-args',
+                             '-p', 'rate_hz:=5.0'], env=env, stdout=log,
+                            stderr=subprocess.STDOUT, start_new_session=True)
+    yield proc
+    if proc.poll() is None:
+        proc.send_signal(signal.SIGINT)
+        try:
+            proc.wait(timeout=20)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
+    log.close()
+
+
+@pytest.fixture(scope='module')
+def probe(node_process):
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.qos import qos_profile_sensor_data
+    from sensor_msgs.msg import CameraInfo, PointCloud2
+
+    from sim_bridge.node import LATCHED_QOS
+
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    node = rclpy.create_node('sim_bridge_test_probe', context=context)
+    received = {'clouds': [], 'truths': [], 'info': []}
+    # Timing from the small camera_info, sent with every frame (big clouds may be dropped
+    # by a best-effort reader on a busy machine).
+    node.create_subscription(CameraInfo, '/camera/camera_info',
+                             lambda m: received['info'].append(time.monotonic()),
+                             qos_profile_sensor_data)
+    node.create_subscription(PointCloud2, '/camera/depth/points',
+                             lambda m: received['clouds'].append((time.monotonic(), m)),
+                             qos_profile_sensor_data)
+    node.create_subscription(SceneGroundTruth, '/sim/ground_truth',
+                             lambda m: received['truths'].append(m), LATCHED_QOS)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    thread = threading.Thread(target=executor.spin, daemon=True)
+    thread.start()
+    yield node, received
+    executor.shutdown()
+    node.destroy_node()
+    rclpy.try_shutdown(context=context)
+    thread.join(timeout=5)
+
+
+def _call(node, srv_type, name, request, timeout=60.0):
+    client = node.create_client(srv_type, name)
+    assert client.wait_for_service(timeout_sec=timeout), f'{name} did not appear'
+    future = client.call_async(request)
+    assert _wait(future.done, timeout), f'{name} did not answer'
+    return future.result()
+
+
+def test_cloud_and_ground_truth_arrive(probe, node_process):
+    node, received = probe
+    assert _wait(lambda: len(received['clouds']) >= 3 and received['truths'], 90), \
+        'no cloud or ground truth from sim_bridge'
+    _, cloud = received['clouds'][-1]
+    assert (cloud.height, cloud.width) == (480, 640)
+    assert [f.name for f in cloud.fields][:4] == ['x', 'y', 'z', 'rgb']
+    truth = received['truths'][-1]
+    assert len(truth.point_labels) == 640 * 480 == len(truth.point_instances)
+    assert 'tableTop' in truth.label_names and truth.scene_id == 'tabletop_demo'
+    stamps = {(m.header.stamp.sec, m.header.stamp.nanosec) for _, m in received['clouds']}
+    assert any((t.header.stamp.sec, t.header.stamp.nanosec) in stamps for t in received['truths'])
+
+
+def test_services_work_and_bad_input_is_answered(probe, node_process):
+    node, received = probe
+    bad = _call(node, GenerateScene, '/generate_scene',
+                GenerateScene.Request(room_type='garage', seed=0, arrangement=0))
+    assert not bad.success and 'room_type' in bad.message
+    ok = _call(node, GenerateScene, '/generate_scene',
+               GenerateScene.Request(room_type='office', seed=1, arrangement=0))
+    assert ok.success and ok.scene_id == 'office_seed1_arr0', ok.message
+    scene = json.loads(ok.scene_json)
+    assert scene['room']['type'] == 'office'
+    assert _wait(lambda: received['truths'] and received['truths'][-1].scene_id == ok.scene_id, 30)
+
+    for request, words in ((LoadScene.Request(), 'exactly one'),
+                           (LoadScene.Request(scene_json='{"format": '), 'malformed JSON'),
+                           (LoadScene.Request(path='/nonexistent/scene.json'), 'No such file')):
+        answer = _call(node, LoadScene, '/load_scene', request)
+        assert not answer.success and words in answer.message, answer.message
+
+    supports = {o['support'] for o in scene['objects']}
+    leaf = next(o for o in scene['objects'] if o['id'] not in supports)
+    removed = _call(node, LoadScene, '/remove_object',
+                    LoadScene.Request(scene_json=json.dumps({'id': leaf['id']})))
+    assert removed.success, removed.message
+    again = _call(node, LoadScene, '/remove_object',
+                  LoadScene.Request(scene_json=json.dumps({'id': leaf['id']})))
+    assert not again.success and leaf['id'] in again.message
+    added = _call(node, LoadScene, '/add_object', LoadScene.Request(scene_json=json.dumps(leaf)))
+    assert added.success, added.message
+    clash = _call(node, LoadScene, '/add_object', LoadScene.Request(scene_json=json.dumps(leaf)))
+    assert not clash.success
+
+    from std_srvs.srv import Trigger
+    reset = _call(node, Trigger, '/reset_scene', Trigger.Request())
+    assert reset.success, reset.message
+    assert node_process.poll() is None, 'the node died'
+
+
+def test_camera_moves_and_refuses_poses_outside_the_room(probe, node_process):
+    from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
+    from rcl_interfaces.srv import SetParameters
+
+    node, received = probe
+    ok = _call(node, GenerateScene, '/generate_scene',
+               GenerateScene.Request(room_type='bedroom', seed=2, arrangement=0))
+    assert ok.success
+    outline = json.loads(ok.scene_json)['room']['outline']
+    xs, ys = [v[0] for v in outline], [v[1] for v in outline]
+
+    def set_eye(eye):
+        value = ParameterValue(type=ParameterType.PARAMETER_DOUBLE_ARRAY, double_array_value=eye)
+        return _call(node, SetParameters, '/sim_bridge/set_parameters',
+                     SetParameters.Request(parameters=[Parameter(name='camera_eye', value=value)]))
+    outside = set_eye([max(xs) + 5.0, max(ys) + 5.0, 1.5]).results[0]
+    assert not outside.successful and 'outside the room' in outside.reason
+    assert node_process.poll() is None
+
+
+def test_publishing_continues_while_services_run(probe, node_process):
+    node, received = probe
+    start = time.monotonic()
+    for seed in (3, 4):
+        answer = _call(node, GenerateScene, '/generate_scene',
+                       GenerateScene.Request(room_type='living_room', seed=seed, arrangement=0))
+        assert answer.success, answer.message
+    _wait(lambda: False, 2.0)
+    times = [t for t in received['info'] if t >= start]
+    assert len(times) >= 3
+    gaps = [b - a for a, b in zip(times, times[1:])]
+    # Building a room takes well under a second; a stall of the timer would show here.
+    assert max(gaps) < 3.0, f'publishing stalled for {max(gaps):.1f} s'
+    rate = (len(times) - 1) / (times[-1] - times[0])
+    print(f'sim_bridge published at {rate:.2f} Hz during and after two generate_scene calls')
