@@ -43,6 +43,7 @@ class PerceptionParams:
     window: int = 5
     adaptive_range_m: float = 1.2
     max_window_scale: float = 3.0
+    absorb_rounds: int = 1
     cluster_remainder: bool = False
     voxel_size_m: float = 0.02
     radius_m: float = 0.06

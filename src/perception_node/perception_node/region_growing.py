@@ -43,7 +43,7 @@ def _norm3(dx, dy, dz):
     return np.sqrt(dx * dx + dy * dy + dz * dz)
 
 
-def grow_regions(seedable, i, j, dot, smooth, cluster_remainder=False):
+def grow_regions(seedable, i, j, dot, smooth, cluster_remainder=False, absorb_rounds=0):
     """Region growing on a graph of continuous neighbour pairs (Rabbani et al. 2006).
 
     Parameters
@@ -63,6 +63,11 @@ def grow_regions(seedable, i, j, dot, smooth, cluster_remainder=False):
         Give the nodes that no region reached the ids of their connected
         components under continuity alone (curved or small objects whose
         every point is "high curvature", e.g. a mug), instead of -1.
+    absorb_rounds : int
+        Before that, let regions take this many rings of the unlabelled
+        nodes continuous with them (the band of high-curvature points along
+        creases and depth edges, whose normals are unreliable), each ring
+        taking the region of its most parallel labelled neighbour.
 
     Returns
     -------
@@ -88,6 +93,19 @@ def grow_regions(seedable, i, j, dot, smooth, cluster_remainder=False):
         first = np.ones(len(node), dtype=bool)
         first[1:] = node[1:] != node[:-1]
         labels[node[first]] = labels[via[first]]
+    for _ in range(absorb_rounds):
+        lab_i, lab_j = labels[i], labels[j]
+        edge = (lab_i >= 0) ^ (lab_j >= 0)
+        if not np.any(edge):
+            break
+        node = np.where(lab_i[edge] >= 0, j[edge], i[edge])
+        src = np.where(lab_i[edge] >= 0, lab_i[edge], lab_j[edge])
+        rank = np.nan_to_num(dot[edge], nan=-2.0)
+        order = np.lexsort((-rank, node))
+        node, src = node[order], src[order]
+        first = np.ones(len(node), dtype=bool)
+        first[1:] = node[1:] != node[:-1]
+        labels[node[first]] = src[first]
     if cluster_remainder:
         free = labels < 0
         rest = free[i] & free[j]
@@ -233,6 +251,9 @@ class RegionGrowing:
         :func:`~.normals.organised_normals`), metres. None: one window.
     max_window_scale : float
         Organised clouds: the window grows at most this many times.
+    absorb_rounds : int
+        After growing, regions take this many rings of continuous
+        unlabelled neighbours (see :func:`grow_regions`), in grid nodes.
     cluster_remainder : bool
         After growing, group the points that no region reached by
         continuity alone (see :func:`grow_regions`).
@@ -260,8 +281,8 @@ class RegionGrowing:
     def __init__(self, *, angle_threshold_deg=10.0, curvature_threshold=0.05,
                  distance_threshold_m=0.03, distance_threshold_quadratic=0.006,
                  min_segment_size=200, max_segment_size=10_000_000, stride=3, window=5,
-                 adaptive_range_m=1.2, max_window_scale=3.0, cluster_remainder=False,
-                 voxel_size_m=0.02, radius_m=0.06, max_nn=16):
+                 adaptive_range_m=1.2, max_window_scale=3.0, absorb_rounds=0,
+                 cluster_remainder=False, voxel_size_m=0.02, radius_m=0.06, max_nn=16):
         self.angle_threshold_deg = angle_threshold_deg
         self.curvature_threshold = curvature_threshold
         self.distance_threshold_m = distance_threshold_m
@@ -272,6 +293,7 @@ class RegionGrowing:
         self.window = window
         self.adaptive_range_m = adaptive_range_m
         self.max_window_scale = max_window_scale
+        self.absorb_rounds = absorb_rounds
         self.cluster_remainder = cluster_remainder
         self.voxel_size_m = voxel_size_m
         self.radius_m = radius_m
@@ -306,6 +328,8 @@ class RegionGrowing:
                              f'got {self.adaptive_range_m!r}')
         if not self.max_window_scale >= 1.0:
             raise ValueError(f'max_window_scale: expected >= 1, got {self.max_window_scale!r}')
+        if not (is_int(self.absorb_rounds) and self.absorb_rounds >= 0):
+            raise ValueError(f'absorb_rounds: expected an int >= 0, got {self.absorb_rounds!r}')
         if not self.voxel_size_m >= 0.0:
             raise ValueError(f'voxel_size_m: expected >= 0 metres, got {self.voxel_size_m!r}')
         if not self.radius_m > 0.0:
@@ -364,7 +388,8 @@ class RegionGrowing:
         with np.errstate(invalid='ignore'):
             seedable = curvature <= self.curvature_threshold  # NaN compares False
             smooth = dot >= np.cos(np.radians(self.angle_threshold_deg))
-        return grow_regions(seedable, i, j, dot, smooth, cluster_remainder=self.cluster_remainder)
+        return grow_regions(seedable, i, j, dot, smooth, cluster_remainder=self.cluster_remainder,
+                            absorb_rounds=self.absorb_rounds)
 
     def _fit_organised(self, points, viewpoint):
         h, w, _ = points.shape
