@@ -51,10 +51,12 @@ def perceive(model, rng, settings=ViewSettings(), position=(0.0, 0.0, 0.0), quat
         return capture(world, body, centre, np.linalg.norm(hi - lo) / 2, settings, rng)
 
 
-def perceive_all(rng, settings=ViewSettings()):
-    """Clouds of every object (object frame) and area (area frame), by name."""
-    clouds = {name: perceive(catalog.build_object(name), rng, settings) for name in catalog.OBJECT_BUILDERS}
-    clouds.update({name: perceive(catalog.build_area(name), rng, settings) for name in catalog.AREA_BUILDERS})
+def perceive_all(rng, settings=ViewSettings(), pairs=catalog.PAIRS):
+    """Clouds of the objects (object frame) and areas (area frame) of ``pairs``, by name."""
+    objects = [n for n in catalog.OBJECT_BUILDERS if any(o == n for o, _ in pairs)]
+    areas = [n for n in catalog.AREA_BUILDERS if any(a == n for _, a in pairs)]
+    clouds = {name: perceive(catalog.build_object(name), rng, settings) for name in objects}
+    clouds.update({name: perceive(catalog.build_area(name), rng, settings) for name in areas})
     return clouds
 
 
@@ -81,7 +83,7 @@ def build_pair(object_name, area_name, object_cloud, area_cloud, n, rng, setting
 def build_dataset(seed, settings=DatasetSettings(), pairs=catalog.PAIRS, log=None):
     """Build the whole data set; return a dict of flat arrays ready for ``np.savez``."""
     rng = np.random.default_rng(seed)
-    clouds = perceive_all(rng, settings.views)
+    clouds = perceive_all(rng, settings.views, pairs)
     parts = []
     counts = []
     for p, (o, a) in enumerate(pairs):

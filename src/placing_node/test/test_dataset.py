@@ -1,0 +1,46 @@
+"""The data set builder and the simulated gripper, on tiny settings."""
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from placing_node import catalog, geometry
+from placing_node.catalog import ShapeModel
+from placing_node.dataset import DatasetSettings, build_dataset, build_pair, load_dataset, perceive
+from placing_node.evaluation.robot import execute
+from placing_node.labeller import LabelSettings
+
+TINY = DatasetSettings(per_split=12, labels=LabelSettings(batch=4, spacing=3.0))
+
+
+def test_build_pair_keeps_consistent_non_colliding_rows():
+    rng = np.random.default_rng(0)
+    obj, area = catalog.build_object('disc'), catalog.build_area('flat')
+    d = build_pair('disc', 'flat', perceive(obj, rng), perceive(area, rng), 12, rng, TINY)
+    m = len(d['y'])
+    assert d['n_sampled'] == 12 and m == 12 - d['n_colliding']
+    assert d['X'].shape == (m, 145) and d['rotations'].shape == (m, 3, 3)
+    np.testing.assert_array_equal(d['y'], d['stable'] & d['preferred'])
+
+
+def test_build_dataset_round_trips_through_npz_without_pickles(tmp_path):
+    data = build_dataset(3, TINY, pairs=(('disc', 'flat'),))
+    path = tmp_path / 'd.npz'
+    np.savez_compressed(path, **data)
+    back = load_dataset(path)
+    assert list(back['pair_names']) == ['disc|flat']
+    assert set(np.unique(back['split'])) <= {0, 1}
+    np.testing.assert_array_equal(back['X'], data['X'])
+    assert back['cloud_disc'].shape[1] == 3 and back['counts'].shape == (2, 7)
+    again = build_dataset(3, TINY, pairs=(('disc', 'flat'),))
+    np.testing.assert_array_equal(again['y'], data['y'])  # same seed, same data set
+
+
+def test_gripper_places_a_box_flat_and_fails_a_plate_on_its_rim():
+    box = ShapeModel('box', (geometry.box((0, 0, 0), (0.05, 0.04, 0.02)),), 0.3)
+    flat = catalog.build_area('flat')
+    stable, final = execute(box, flat, np.eye(3), (0.0, 0.0, 0.021))
+    assert stable and final[2, 2] > 0.99
+    plate = catalog.build_object('plate')
+    on_rim = Rotation.from_euler('x', np.pi / 2).as_matrix()
+    stable, _ = execute(plate, flat, on_rim, (0.0, 0.0, plate.bounds[1][0] + 0.002))
+    assert not stable
