@@ -154,18 +154,28 @@ def placement_features(object_points, area_points, rotations, translations, sett
     height = np.maximum(extent[:, 2], 0.005)
     rho = np.maximum(np.linalg.norm(placed[..., :2] - centroid[:, None, :2], axis=2).max(axis=1), 1e-3)
 
-    # pair each area point with the candidates whose neighbourhood holds it
-    reach = np.maximum(3.0 * rho, 0.5 * s.cage_scale * extent[:, :2].max(axis=1))
-    zc = 0.5 * (pmin[:, 2] + pmax[:, 2])
-    zreach = np.maximum(0.5 * s.cage_scale, 0.5 * s.n_z / (s.n_z - 2)) * height
-    near = (np.all(np.abs(area_points[None, :, :2] - centroid[:, None, :2]) <= reach[:, None, None], axis=2)
-            & (np.abs(area_points[None, :, 2] - zc[:, None]) <= zreach[:, None]))
+    # pair each area point with the candidates whose cage box or histogram cylinder holds it
+    cb = 0.5 * (pmin + pmax)
+    half = 0.5 * s.cage_scale * extent
+    hist_r = rho * s.n_rho / (s.n_rho - 2)
+    reach = np.maximum(np.abs(centroid[:, :2] - cb[:, :2]) + half[:, :2], hist_r[:, None])
+    zreach = np.maximum(half[:, 2], 0.5 * s.n_z / (s.n_z - 2) * height)
+    ax, ay, az = (area_points[None, :, k] for k in range(3))
+    near = ((np.abs(ax - centroid[:, 0:1]) <= reach[:, 0:1]) & (np.abs(ay - centroid[:, 1:2]) <= reach[:, 1:2])
+            & (np.abs(az - cb[:, 2:3]) <= zreach[:, None]))
     ci, ti = np.nonzero(near)
     x = area_points[ti]
 
     contact, lowest_contact = _contact_features(placed, obj, rotations, translations, area_points,
                                                 x, ci, n, pmin, extent, centroid, rho, s)
-    caging = _caging_features(placed, x, ci, n, pmin, pmax, extent, height, lowest_contact, s)
+    # the relative-height cylinder: centred at the lowest contact, just covering O'
+    radius = np.maximum(np.sqrt(((placed[..., :2] - lowest_contact[:, None, :2]) ** 2).sum(axis=2).max(axis=1)),
+                        1e-3)
+    incyl = (((ax - lowest_contact[:, 0:1]) ** 2 + (ay - lowest_contact[:, 1:2]) ** 2 <= radius[:, None] ** 2)
+             & (np.abs(az - cb[:, 2:3]) <= half[:, 2:3]))
+    yc, yt = np.nonzero(incyl)
+    caging = _caging_features(x, ci, area_points[yt], yc, n, pmin, pmax, extent, height, lowest_contact,
+                              radius, s)
     hist = _histogram_features(placed, x, ci, n, pmin, pmax, centroid, height, rho, s)
     return np.concatenate([contact, caging, hist], axis=1)
 
@@ -234,8 +244,12 @@ def _contact_features(placed, obj, rotations, translations, area_points, x, ci, 
     return feats, lowest
 
 
-def _caging_features(placed, x, ci, n, pmin, pmax, extent, height, lowest, s):
-    """37 caging features: 9 region heights, 12 distances (Eq. 7.1), relative-height histogram."""
+def _caging_features(x, ci, xc, yc, n, pmin, pmax, extent, height, lowest, radius, s):
+    """37 caging features: 9 region heights, 12 distances (Eq. 7.1), relative-height histogram.
+
+    ``x, ci`` pair area points with candidates near their cage box; ``xc, yc``
+    pair them with the candidates whose relative-height cylinder holds them.
+    """
     centre = 0.5 * (pmin + pmax)
     half = 0.5 * s.cage_scale * extent
     inner = 0.5 * s.cage_center * extent
@@ -262,13 +276,10 @@ def _caging_features(placed, x, ci, n, pmin, pmax, extent, height, lowest, s):
             far = _group_reduce(np.minimum, coord, g, 3 * n, np.inf).reshape(n, 3)
             gap = far - pmax[:, axis, None]
         dist[:, :, side] = np.where(np.isfinite(gap), gap, gap_default[:, axis, None])
-    # relative heights on a polar grid centred at the lowest contact
-    radius = np.maximum(np.linalg.norm(placed[..., :2] - lowest[:, None, :2], axis=2).max(axis=1), 1e-3)
-    rel = x[:, :2] - lowest[ci, :2]
-    r = np.hypot(rel[:, 0], rel[:, 1])
-    incyl = (r <= radius[ci]) & (np.abs(d[:, 2]) <= half[ci, 2])
-    yc, yr, yz = ci[incyl], r[incyl], x[incyl, 2]
-    rel = rel[incyl]
+    # relative heights on a polar grid centred at the lowest contact (pairs xc, yc)
+    rel = xc[:, :2] - lowest[yc, :2]
+    yr = np.hypot(rel[:, 0], rel[:, 1])
+    yz = xc[:, 2]
     theta = np.arctan2(rel[:, 1], rel[:, 0])
     top = np.full(n, -1)
     if len(yc):
