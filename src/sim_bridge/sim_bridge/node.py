@@ -17,6 +17,10 @@ Services (one at a time; the camera keeps publishing while they run)
     ``add_object``     scene_interfaces/LoadScene: ``scene_json`` holds one object, an item
                        of the scene format (docs/scene_format.md)
     ``remove_object``  scene_interfaces/LoadScene: ``scene_json`` is ``{"id": "<object id>"}``
+    ``check_placement_stability`` scene_interfaces/CheckPlacementStability: drop a scene
+                       object (``object_id``; ``pose`` is its bottom-centre frame) or a cloud
+                       (``object.cloud``, in the object's own frame, placed by ``pose``) in a
+                       private copy of the scene and report whether it stays
 Moving the camera
     set the parameters ``camera_eye`` and/or ``camera_target`` (``ros2 param set``); a pose
     outside the room or inside furniture is refused with the reason.
@@ -29,7 +33,8 @@ from dataclasses import dataclass
 
 import numpy as np
 import rclpy
-from geometry_msgs.msg import PoseStamped
+from geometry_msgs.msg import Pose, PoseStamped
+from perception_node.pointcloud2 import cloud_to_arrays
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
@@ -37,7 +42,7 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from scene_interfaces.msg import SceneGroundTruth
-from scene_interfaces.srv import GenerateScene, LoadScene
+from scene_interfaces.srv import CheckPlacementStability, GenerateScene, LoadScene
 from sensor_msgs.msg import CameraInfo, Image, PointCloud2
 from std_msgs.msg import Header
 from std_srvs.srv import Trigger
@@ -135,6 +140,8 @@ class SimBridgeNode(Node):
         self.create_service(LoadScene, 'add_object', self._on_add_object, callback_group=services)
         self.create_service(LoadScene, 'remove_object', self._on_remove_object,
                             callback_group=services)
+        self.create_service(CheckPlacementStability, 'check_placement_stability',
+                            self._on_check_stability, callback_group=services)
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.get_logger().info(f'publishing camera/depth/points at {self.config.rate_hz} Hz '
                                f'from {self._sim.scene_id}')
@@ -169,7 +176,7 @@ class SimBridgeNode(Node):
 
     # ------------------------------------------------------------------ services
 
-    def _answer(self, response, action, *args):
+    def _answer(self, response, action, *args, camera_moved=False):
         """Run an edit of the simulator; bad input becomes success=False with the reason."""
         try:
             response.message = action(*args)
@@ -179,7 +186,8 @@ class SimBridgeNode(Node):
             self.get_logger().warning(f'refused: {response.message}')
         else:
             self.get_logger().info(response.message)
-            self._sync_camera_parameters()
+            if camera_moved:
+                self._sync_camera_parameters()
         if hasattr(response, 'scene_id'):
             response.scene_id = self._sim.scene_id
         return response
@@ -193,7 +201,7 @@ class SimBridgeNode(Node):
                                        value=[float(v) for v in eye + 2.0 * forward])])
 
     def _on_reset(self, request, response):
-        return self._answer(response, self._sim.reset)
+        return self._answer(response, self._sim.reset, camera_moved=True)
 
     def _on_load(self, request, response):
         if bool(request.path) == bool(request.scene_json):
@@ -202,12 +210,12 @@ class SimBridgeNode(Node):
             response.scene_id = self._sim.scene_id
             return response
         if request.path:
-            return self._answer(response, self._sim.load_file, request.path)
-        return self._answer(response, self._sim.load_json, request.scene_json)
+            return self._answer(response, self._sim.load_file, request.path, camera_moved=True)
+        return self._answer(response, self._sim.load_json, request.scene_json, camera_moved=True)
 
     def _on_generate(self, request, response):
         self._answer(response, self._sim.generate, request.room_type, int(request.seed),
-                     int(request.arrangement))
+                     int(request.arrangement), camera_moved=True)
         if response.success:
             response.scene_json = self._sim.scene_json
         return response
@@ -225,6 +233,38 @@ class SimBridgeNode(Node):
                 raise ValueError('scene_json: expected {"id": "<object id>"}')
             return self._sim.remove_object(data['id'])
         return self._answer(response, remove, request.scene_json)
+
+    def _on_check_stability(self, request, response):
+        p, q = request.pose.position, request.pose.orientation
+        position, quaternion = (p.x, p.y, p.z), (q.x, q.y, q.z, q.w)
+        kwargs = {}
+        if request.duration_s > 0:
+            kwargs['duration_s'] = float(request.duration_s)
+        if request.max_displacement_m > 0:
+            kwargs['max_displacement_m'] = float(request.max_displacement_m)
+
+        def check():
+            if request.object_id:
+                result = self._sim.check_stability(position, quaternion,
+                                                   object_id=request.object_id, **kwargs)
+            else:
+                if not request.object.cloud.fields:
+                    raise ValueError('set object_id or give the object as a cloud')
+                points = cloud_to_arrays(request.object.cloud).points.reshape(-1, 3)
+                result = self._sim.check_stability(position, quaternion, points=points, **kwargs)
+            response.stable = result.stable
+            response.displacement_m = result.displacement_m
+            response.rotation_rad = result.rotation_rad
+            pose = Pose()
+            (pose.position.x, pose.position.y, pose.position.z) = (float(v) for v in
+                                                                    result.final_position)
+            (pose.orientation.x, pose.orientation.y, pose.orientation.z,
+             pose.orientation.w) = (float(v) for v in result.final_quaternion)
+            response.final_pose = pose
+            return (f'{"stable" if result.stable else "unstable"}: moved '
+                    f'{result.displacement_m * 100:.1f} cm, turned '
+                    f'{np.degrees(result.rotation_rad):.1f} deg')
+        return self._answer(response, check)
 
     def _on_set_parameters(self, parameters):
         """Move the camera when camera_eye / camera_target change; refuse bad poses."""

@@ -21,6 +21,8 @@ from sim_bridge.kinect import KinectFrame, SimulatedKinect, look_at
 from sim_bridge.room_generator import generate_room
 from sim_bridge.scene_format import (Scene, SceneError, item_from_dict, load_scene,
                                      scene_from_json, scene_to_json)
+from sim_bridge.stability import (DEFAULT_DURATION_S, DEFAULT_MAX_DISPLACEMENT_M,
+                                  StabilityResult, check_stability)
 from sim_bridge.tabletop_world import TabletopWorld
 from sim_bridge.views import default_views
 from sim_bridge.world import (NO_INSTANCE, NO_LABEL, CameraPoseError, GroundTruth, SceneWorld,
@@ -260,6 +262,26 @@ class Simulator:
             self._world.remove_object(object_id)
             self._scene_json = scene_to_json(self._world.scene)
         return f'removed {object_id}'
+
+    def check_stability(self, position, quaternion, object_id=None, points=None,
+                        duration_s=DEFAULT_DURATION_S,
+                        max_displacement_m=DEFAULT_MAX_DISPLACEMENT_M) -> StabilityResult:
+        """Drop test in the current scene (see :func:`sim_bridge.stability.check_stability`);
+        the rendered world is not touched.
+
+        Raises
+        ------
+        SceneError
+            For the tabletop demo, which has no scene.
+        ValueError, KeyError
+            As :func:`sim_bridge.stability.check_stability`.
+        """
+        scene = self.scene
+        if scene is None:
+            raise SceneError('check_placement_stability: the tabletop demo has no scene; load '
+                             'or generate a scene first')
+        return check_stability(scene, position, quaternion, object_id=object_id, points=points,
+                               duration_s=duration_s, max_displacement_m=max_displacement_m)
 
     def close(self):
         """Release the PyBullet client."""

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import json
+import math
 import os
 import signal
 import subprocess
@@ -134,6 +135,23 @@ def test_services_work_and_bad_input_is_answered(probe, node_process):
     assert added.success, added.message
     clash = _call(node, LoadScene, '/add_object', LoadScene.Request(scene_json=json.dumps(leaf)))
     assert not clash.success
+
+    from geometry_msgs.msg import Pose
+    from scene_interfaces.srv import CheckPlacementStability
+    pose = Pose()
+    pose.position.x, pose.position.y, pose.position.z = leaf['position']
+    pose.orientation.z, pose.orientation.w = math.sin(leaf['yaw'] / 2), math.cos(leaf['yaw'] / 2)
+    pose.position.z += 0.002
+    stays = _call(node, CheckPlacementStability, '/check_placement_stability',
+                  CheckPlacementStability.Request(object_id=leaf['id'], pose=pose))
+    assert stays.success and stays.stable, stays.message
+    pose.position.z += 1.0
+    falls = _call(node, CheckPlacementStability, '/check_placement_stability',
+                  CheckPlacementStability.Request(object_id=leaf['id'], pose=pose))
+    assert falls.success and not falls.stable and falls.displacement_m > 0.3, falls.message
+    nothing = _call(node, CheckPlacementStability, '/check_placement_stability',
+                    CheckPlacementStability.Request(pose=pose))
+    assert not nothing.success and 'object_id' in nothing.message
 
     from std_srvs.srv import Trigger
     reset = _call(node, Trigger, '/reset_scene', Trigger.Request())
