@@ -3,7 +3,6 @@ from __future__ import annotations
 
 import signal
 import threading
-import time
 
 import numpy as np
 import pytest
@@ -101,10 +100,13 @@ def test_services_answer_bad_input_and_unavailable_capabilities(launch_graph, ro
 def test_runner_stops_every_node_on_sigterm_leaving_no_orphans(launch_graph):
     import os
 
+    names = ('sim_bridge', 'perception_node', 'ilcrf_node', 'anticipation_node', 'placing_node')
     graph = launch_graph('scene_graph.launch.yaml')
-    assert wait_for(lambda: len(graph.child_pids()) == 5, timeout=60), graph.output()
+    # Wait until every node has logged from inside rclpy: all are up and spinning.
+    assert wait_for(lambda: all(f'[{n}] [INFO]' in graph.output() for n in names), timeout=120), \
+        graph.output()[-3000:]
     pids = graph.child_pids()
-    time.sleep(3.0)
+    assert len(pids) == 5
     code = graph.stop(signal.SIGTERM)
     assert code == 0, graph.output()[-3000:]
 
@@ -117,6 +119,5 @@ def test_runner_stops_every_node_on_sigterm_leaving_no_orphans(launch_graph):
 
     assert not [p for p in pids if alive(p)], 'nodes left running after the runner stopped'
     out = graph.output()
-    for name in ('sim_bridge', 'perception_node', 'ilcrf_node', 'anticipation_node', 'placing_node'):
-        assert f'[launch] {name} exited with code' in out
-        assert f'[{name}] ' in out  # each node's lines carry its name
+    for name in names:
+        assert f'[launch] {name} exited with code' in out and '(stopped)' in out

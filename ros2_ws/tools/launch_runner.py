@@ -200,13 +200,25 @@ class Runner:
         self._stop.set()
 
     def shutdown(self) -> int:
-        """Stop every node: SIGINT, then SIGTERM, then SIGKILL; return the worst exit code."""
+        """Stop every node: SIGINT, then SIGTERM, then SIGKILL; return the runner's exit code.
+
+        A node that exits after the stop was requested exited cleanly
+        whatever its code (the Jazzy node pattern exits 1 on an external
+        shutdown, Python exits non-zero when interrupted while importing).
+        The run failed (exit 1) if a node died by itself before the stop,
+        or had to be killed with SIGKILL.
+        """
+        died_early = {n: p.returncode for n, p in self.processes.items()
+                      if p.poll() is not None and p.returncode != 0}
+        killed = set()
         for sig, grace in ((signal.SIGINT, self.sigint_grace_s),
                            (signal.SIGTERM, self.sigterm_grace_s), (signal.SIGKILL, 5.0)):
             alive = {n: p for n, p in self.processes.items() if p.poll() is None}
             if not alive:
                 break
-            for name, proc in alive.items():
+            if sig == signal.SIGKILL:
+                killed |= set(alive)
+            for proc in alive.values():
                 try:
                     os.killpg(proc.pid, sig)
                 except ProcessLookupError:
@@ -219,14 +231,12 @@ class Runner:
                     pass
         for thread in self._threads:
             thread.join(timeout=2.0)
-        codes = {}
         for name, proc in self.processes.items():
             code = proc.wait()
-            codes[name] = code
-            # An exit on SIGINT (0), or by the signal itself, is a clean stop.
-            self._emit('launch', f'{name} exited with code {code}')
-        bad = [c for c in codes.values() if c not in (0, -signal.SIGINT, 130)]
-        return max((abs(c) for c in bad), default=0)
+            how = ('died before the stop' if name in died_early else
+                   'killed with SIGKILL' if name in killed else 'stopped')
+            self._emit('launch', f'{name} exited with code {code} ({how})')
+        return 1 if died_early or killed else 0
 
 
 def main(argv=None) -> int:

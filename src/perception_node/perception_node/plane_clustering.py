@@ -40,6 +40,48 @@ class PlaneClusteringParams:
                 raise ValueError(f'{name}: expected >= 0, got {getattr(self, name)}')
 
 
+def fit_plane_ransac(points: np.ndarray, distance_threshold: float, iterations: int,
+                     rng: np.random.Generator, max_scored_points: int = 20000):
+    """Find the plane with the most inliers by RANSAC, all hypotheses at once.
+
+    Parameters
+    ----------
+    points : (n, 3) float, metres
+    distance_threshold : float, metres
+        Inlier distance to the plane.
+    iterations : int
+        Number of 3-point hypotheses.
+    rng : numpy.random.Generator
+        Source of the samples (the result is deterministic for a seed).
+    max_scored_points : int
+        Hypotheses are scored on a random subset of at most this many points.
+
+    Returns
+    -------
+    normal : (3,) float64
+        Unit normal of the best plane.
+    offset : float
+        Plane offset d in ``normal @ x + d = 0``, metres.
+    inliers : (m,) int64
+        Indices of all points within ``distance_threshold`` of the plane.
+    """
+    n = len(points)
+    samples = points[rng.integers(0, n, size=(iterations, 3))]
+    normals = np.cross(samples[:, 1] - samples[:, 0], samples[:, 2] - samples[:, 0])
+    norms = np.linalg.norm(normals, axis=1)
+    valid = norms > 1e-12
+    normals[valid] /= norms[valid, None]
+    offsets = -np.einsum('ij,ij->i', normals, samples[:, 0])
+    scored = points if n <= max_scored_points else points[rng.choice(n, max_scored_points,
+                                                                     replace=False)]
+    counts = (np.abs(scored.astype(np.float32) @ normals.T.astype(np.float32)
+                     + offsets.astype(np.float32)) < distance_threshold).sum(axis=0)
+    counts[~valid] = -1
+    best = int(np.argmax(counts))
+    inliers = np.flatnonzero(np.abs(points @ normals[best] + offsets[best]) < distance_threshold)
+    return normals[best], float(offsets[best]), inliers
+
+
 @dataclass(frozen=True)
 class SegmentationResult:
     """Segments of one cloud.
@@ -97,18 +139,17 @@ def segment_planes_and_clusters(points: np.ndarray,
     down_labels = np.full(len(down_pts), -1, dtype=np.int64)
     is_plane = []
     remaining = np.arange(len(down_pts))
-    o3d.utility.random.seed(params.seed)
+    rng = np.random.default_rng(params.seed)
     # A plane of min_plane_points at ~2 m (5 mm pixel footprint) covers this many voxels.
     voxel_min_plane = max(3, int(params.min_plane_points * (0.005 / params.voxel_size) ** 2))
     for _ in range(params.max_planes):
         if len(remaining) < max(voxel_min_plane, 3):
             break
-        sub = down.select_by_index(remaining.tolist())
-        _, inliers = sub.segment_plane(distance_threshold=params.plane_distance, ransac_n=3,
-                                       num_iterations=params.ransac_iterations)
+        _, _, inliers = fit_plane_ransac(down_pts[remaining], params.plane_distance,
+                                         params.ransac_iterations, rng)
         if len(inliers) < voxel_min_plane:
             break
-        inliers = remaining[np.asarray(inliers)]
+        inliers = remaining[inliers]
         # A RANSAC plane can span several disjoint patches (two tables at one
         # height); keep only its largest connected part as one segment.
         plane = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(down_pts[inliers]))

@@ -85,3 +85,17 @@ def test_segment_geometry_of_a_box():
     np.testing.assert_allclose(np.abs(geo.bbox_axes), np.eye(3), atol=0.02)
     np.testing.assert_allclose(geo.normal, [0, 0, 1], atol=0.02)
     assert np.isclose(np.linalg.det(geo.bbox_axes), 1.0)
+
+
+def test_ransac_finds_the_dominant_plane_and_its_inliers():
+    from perception_node.plane_clustering import fit_plane_ransac
+
+    rng = np.random.default_rng(0)
+    plane = np.column_stack([rng.uniform(-1, 1, (3000, 2)), np.full(3000, 0.5)])
+    clutter = rng.uniform(-1, 1, (1000, 3))
+    points = np.concatenate([plane, clutter])
+    normal, offset, inliers = fit_plane_ransac(points, 0.01, 200, np.random.default_rng(1))
+    np.testing.assert_allclose(np.abs(normal), [0, 0, 1], atol=1e-6)
+    assert np.isclose(abs(offset), 0.5, atol=1e-6)
+    assert set(range(3000)) <= set(inliers.tolist())
+    assert len(inliers) < 3000 + 30   # few clutter points within 1 cm of the plane
