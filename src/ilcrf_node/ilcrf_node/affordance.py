@@ -97,12 +97,25 @@ def log_location_terms(theta, d, r, v):
     d, r, v : float64 arrays
         From :func:`relative_features`.
     """
+    return log_location_from(theta, location_features(d, r, v))
+
+
+def location_features(d, r, v):
+    """Precompute (ln d, cos r, sin r, v) once for many affordances (see log_location_from)."""
+    return np.log(d), np.cos(r), np.sin(r), np.asarray(v, dtype=np.float64)
+
+
+def log_location_from(theta, feats):
+    """:func:`log_location_terms` from :func:`location_features` (no transcendental per theta)."""
     theta = np.asarray(theta, dtype=np.float64)
+    log_d, cos_r, sin_r, v = feats
     mu_d, s_d = theta[..., MU_D], theta[..., SIGMA_D]
     mu_v, s_v = theta[..., MU_V], theta[..., SIGMA_V]
-    log_d = np.log(d)
+    mu_r, k_r = theta[..., MU_R], theta[..., KAPPA_R]
     dist = -0.5 * ((log_d - mu_d) / s_d) ** 2 - log_d - np.log(s_d * np.sqrt(2 * np.pi))
-    rel = _log_vonmises(r, theta[..., MU_R], theta[..., KAPPA_R])
+    # kappa (cos(r - mu) - 1) with cos(r - mu) = cos r cos mu + sin r sin mu
+    rel = (k_r * np.cos(mu_r)) * cos_r + (k_r * np.sin(mu_r)) * sin_r - k_r \
+        - np.log(2.0 * np.pi * i0e(k_r))
     vert = -0.5 * ((v - mu_v) / s_v) ** 2 - np.log(s_v * np.sqrt(2 * np.pi))
     return dist + rel + vert
 

@@ -54,7 +54,7 @@ class PlacementCandidates:
 def _surface_grid(center, size, yaw, spacing, inset):
     half = 0.5 * size[:2] - inset
     if np.any(half <= 0):
-        return np.zeros((1, 2)) + center[:2]
+        return np.zeros((0, 2))  # too narrow to hold an object (e.g. a shelf's side panel)
     nx = max(int(np.floor(2 * half[0] / spacing)) + 1, 1)
     ny = max(int(np.floor(2 * half[1] / spacing)) + 1, 1)
     xs = np.linspace(-half[0], half[0], nx) if nx > 1 else np.zeros(1)

@@ -32,8 +32,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .affordance import (N_PARAMS, AffordancePrior, fit_affordance, log_affordance,
-                         log_location_terms, log_orientation_term, relative_features)
+from .affordance import (N_PARAMS, AffordancePrior, fit_affordance, location_features,
+                         log_affordance, log_location_from, log_location_terms,
+                         log_orientation_term, relative_features)
 from .candidates import PlacementCandidates, placement_candidates
 from .crp import crp_log_prior, normalise_log, sample_log
 from .errors import ArrangementError
@@ -102,7 +103,7 @@ def log_psi_matrix(theta_rows, positions, yaws, humans):
     return log_affordance(theta_rows[:, None, :], d, r, o, v)
 
 
-def marginal_log_psi(theta_rows, places, humans, rng, n_sample=256):
+def marginal_log_psi(theta_rows, places, humans, rng, n_sample=128):
     """log sum_y psi^ho(y, h) over the candidate placements y, for every human h, (n, M).
 
     Alg. 2 samples z, h and y in turn; with a single free object this chain
@@ -130,11 +131,12 @@ def marginal_log_psi(theta_rows, places, humans, rng, n_sample=256):
     pick = rng.choice(len(places), size=min(n_sample, len(places)), replace=False)
     d, r, _, v = relative_features(places.positions[pick][:, None, :], 0.0,
                                    humans.reference[None], humans.yaw[None])
+    feats = location_features(d, r, v)
     uniq, inverse = np.unique(theta_rows, axis=0, return_inverse=True)
     out = np.empty((len(uniq), len(humans)))
     scale = np.log(len(places) / len(pick))
     for u in range(len(uniq)):
-        loc = log_location_terms(uniq[u], d, r, v)
+        loc = log_location_from(uniq[u], feats)
         top = loc.max(axis=0)
         out[u] = top + np.log(np.exp(loc - top).sum(axis=0)) + scale
     return out[inverse.ravel()]
@@ -499,13 +501,17 @@ class ILCRF:
                                                    humans.reference[h], humans.yaw[h])
                     loc += log_location_terms(rows[i], d, r, v)
                     ori += log_orientation_term(rows[i], places.yaws - humans.yaw[h])
-                if self.use_object_edges:
+                # with humans, the burn-in sweeps place objects by their humans only, so that
+                # the object-object terms start from a human-consistent state rather than from
+                # the random placements of Alg. 2 Step 1 (which they would lock in place)
+                use_oo = self.use_object_edges and (sweep >= burn or not self.uses_humans)
+                if use_oo:
                     others = np.arange(len(cls)) != i
                     oo, best = self.relations_.log_location(cls[i], places.positions, cls[others],
                                                             pos[others], yaw[others])
                     loc += oo
                 k = sample_log(rng, loc)
-                if self.use_object_edges:
+                if use_oo:
                     ref = best[k]
                     ori += self.relations_.log_orientation(
                         cls[i], places.yaws, cls[others][ref], yaw[others][ref]).sum(axis=1)

@@ -45,6 +45,9 @@ class ObjectRelations:
         Standard deviation added in quadrature to every location axis.
     yaw_floor : float, radians
         Smallest standard deviation of the yaw difference.
+    max_neighbours : int or None
+        Keep at most this many edges per class, those of smallest location
+        spread (a sparse E_Y); None keeps every co-occurring pair.
 
     Attributes
     ----------
@@ -56,11 +59,13 @@ class ObjectRelations:
     yaw_mean_, yaw_std_ : (C, C) float64, radians
     """
 
-    def __init__(self, min_cooccurrence=0.5, min_pairs=3, location_floor=0.05, yaw_floor=0.1):
+    def __init__(self, min_cooccurrence=0.5, min_pairs=3, location_floor=0.05, yaw_floor=0.1,
+                 max_neighbours=None):
         self.min_cooccurrence = min_cooccurrence
         self.min_pairs = min_pairs
         self.location_floor = location_floor
         self.yaw_floor = yaw_floor
+        self.max_neighbours = max_neighbours
 
     def fit(self, arrangements, classes):
         """Learn edges and Gaussians from labelled arrangements.
@@ -122,11 +127,18 @@ class ObjectRelations:
                 self.yaw_mean_[a, b] = mean_yaw
                 self.yaw_std_[a, b] = max(np.sqrt(np.mean(wrap_angle(obs[:, 3] - mean_yaw) ** 2)),
                                           self.yaw_floor)
+        if self.max_neighbours is not None:
+            spread = np.where(self.edge_, np.cbrt(np.linalg.det(self.cov_)), np.inf)
+            for a in range(n_cls):
+                order = np.argsort(spread[a], kind='stable')
+                self.edge_[a, order[self.max_neighbours:]] = False
         self._cache()
         return self
 
     def _cache(self):
         self.inv_cov_ = np.linalg.inv(self.cov_)
+        # W with W^T W = inv(cov): the transposed Cholesky factor of the precision
+        self.white_ = np.swapaxes(np.linalg.cholesky(self.inv_cov_), -1, -2)
         self.log_norm_ = -0.5 * (np.linalg.slogdet(self.cov_)[1] + 3 * np.log(2 * np.pi))
 
     def location_spread(self):
@@ -162,10 +174,19 @@ class ObjectRelations:
         linked = self.edge_[a, ref_class]
         if not linked.any():
             return total, best
-        rel = relative_to(points, ref_pos[linked], ref_yaw[linked])  # (c, m', 3)
         cls = ref_class[linked]
-        diff = rel - self.mean_[a, cls]
-        maha = np.einsum('cmi,mij,cmj->cm', diff, self.inv_cov_[a, cls], diff)
+        # whitened residual W (R_j^T (p - p_j) - mu) as one affine map per reference, so that
+        # every candidate and every reference is a single matrix product
+        c, s = np.cos(ref_yaw[linked]), np.sin(ref_yaw[linked])
+        rot_t = np.zeros((len(cls), 3, 3))
+        rot_t[:, 0, 0], rot_t[:, 0, 1], rot_t[:, 1, 0], rot_t[:, 1, 1] = c, s, -s, c
+        rot_t[:, 2, 2] = 1.0
+        white = self.white_[a, cls]                              # (m', 3, 3)
+        maps = white @ rot_t                                     # (m', 3, 3)
+        offset = np.einsum('mij,mj->mi', maps, ref_pos[linked]) \
+            + np.einsum('mij,mj->mi', white, self.mean_[a, cls])
+        y = (points @ maps.transpose(2, 0, 1).reshape(3, -1)).reshape(len(points), len(cls), 3)
+        maha = ((y - offset) ** 2).sum(-1)
         logp = self.log_norm_[a, cls] - 0.5 * maha
         cols = np.flatnonzero(linked)
         for b in np.unique(cls):

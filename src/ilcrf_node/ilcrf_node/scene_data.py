@@ -26,7 +26,7 @@ import numpy as np
 #: Part labels (the Cornell RGB-D classes of Sec. 5.1 and a few generic names)
 #: whose top face objects can rest on.
 SUPPORT_LABELS = frozenset({'floor', 'tableTop', 'shelfRack', 'sofaBase', 'chairBase', 'bed',
-                            'cpuTop', 'counter', 'shelf', 'sofaSeat', 'chairSeat'})
+                            'quilt', 'cpuTop', 'counter', 'shelf', 'sofaSeat', 'chairSeat'})
 #: Part labels a sitting pose can sit on.
 SEAT_LABELS = frozenset({'chairBase', 'sofaBase', 'bed', 'chairSeat', 'sofaSeat', 'stool'})
 FLOOR_LABEL = 'floor'

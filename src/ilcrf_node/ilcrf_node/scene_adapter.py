@@ -1,0 +1,121 @@
+"""Adapter from sim_bridge scene files (format v1, docs/scene_format.md) to :mod:`scene_data`.
+
+Only what a scene file holds is read: the room outline and height, every
+furniture part as a labelled box (cylinders as their bounding box) and the
+objects' categories, positions (bottom centre) and yaws.  Objects whose class
+is not one of the arrangement categories (clutter such as ``paper``) are left
+out of the arrangement.  Several files of one room (same type and layout seed,
+different arrangement index) become one :class:`LabelledRoom` with several
+arrangements, like the three to five labellers per room of Sec. 5.2.
+"""
+
+from __future__ import annotations
+
+import json
+from collections import OrderedDict
+from pathlib import Path
+
+import numpy as np
+
+from .scene_data import Arrangement, LabelledRoom, Room, SceneParts
+
+SCENE_FORMAT_NAME = 'hallucinated-humans-scene'
+
+#: The 19 object categories of the arrangement data set (Sec. 5.2).
+ARRANGEMENT_CATEGORIES = (
+    'book', 'clean_tool', 'laptop', 'monitor', 'keyboard', 'mouse', 'pen', 'decoration',
+    'dishware', 'pan', 'cushion', 'tv', 'desk_light', 'floor_light', 'utensil', 'food',
+    'shoe', 'remote_control', 'phone')
+
+
+def _item_boxes(item):
+    yaw = float(item['yaw'])
+    c, s = np.cos(yaw), np.sin(yaw)
+    pos = np.asarray(item['position'], dtype=np.float64)
+    labels, centers, sizes = [], [], []
+    for part in item['parts']:
+        off = np.asarray(part['offset'], dtype=np.float64)
+        centers.append([pos[0] + c * off[0] - s * off[1], pos[1] + s * off[0] + c * off[1],
+                        pos[2] + off[2]])
+        sizes.append(part['size'])
+        labels.append(part['label'])
+    return labels, centers, sizes, [yaw] * len(labels)
+
+
+def scene_dict_to_room(data, categories=ARRANGEMENT_CATEGORIES):
+    """Convert one scene (the dict of a scene JSON file) to a Room and its Arrangement.
+
+    Parameters
+    ----------
+    data : dict
+        A parsed sim_bridge scene file.
+    categories : sequence of str
+        Object classes kept in the arrangement.
+
+    Returns
+    -------
+    room : Room
+    arrangement : Arrangement
+    """
+    if not isinstance(data, dict) or data.get('format') != SCENE_FORMAT_NAME:
+        raise ValueError(f'data: expected a {SCENE_FORMAT_NAME!r} scene dict')
+    labels, centers, sizes, yaws = [], [], [], []
+    for item in data['furniture']:
+        for acc, new in zip((labels, centers, sizes, yaws), _item_boxes(item)):
+            acc.extend(new)
+    outline = np.asarray(data['room']['outline'], dtype=np.float64)
+    extent = np.stack([outline.min(axis=0), outline.max(axis=0)])
+    name = f"{data['room']['type']}_seed{data.get('layout_seed', 0)}"
+    room = Room(name, data['room']['type'], extent,
+                SceneParts(labels, np.reshape(centers, (-1, 3)), np.reshape(sizes, (-1, 3)),
+                           np.asarray(yaws, dtype=np.float64)),
+                height=float(data['room']['height']), outline=outline)
+    objs = [o for o in data['objects'] if o['category'] in categories]
+    arrangement = Arrangement([o['category'] for o in objs],
+                              np.reshape([o['position'] for o in objs], (-1, 3)),
+                              np.array([o['yaw'] for o in objs], dtype=np.float64))
+    return room, arrangement
+
+
+def group_scenes(scene_dicts, categories=ARRANGEMENT_CATEGORIES):
+    """Group scene dicts by room (type and layout seed) into LabelledRooms, in input order."""
+    rooms = OrderedDict()
+    for data in scene_dicts:
+        room, arrangement = scene_dict_to_room(data, categories)
+        key = room.name
+        if key not in rooms:
+            rooms[key] = (room, [])
+        rooms[key][1].append(arrangement)
+    return [LabelledRoom(room, tuple(arrs)) for room, arrs in rooms.values()]
+
+
+def load_scene_files(paths, categories=ARRANGEMENT_CATEGORIES):
+    """Read scene JSON files and group them into LabelledRooms."""
+    return group_scenes([json.loads(Path(p).read_text()) for p in sorted(map(str, paths))],
+                        categories)
+
+
+def generate_labelled_rooms(room_counts=(('office', 7), ('kitchen', 7), ('living_room', 6)),
+                            n_arrangements=4, first_seed=0, categories=ARRANGEMENT_CATEGORIES):
+    """Generate rooms with the sim_bridge generator (its public API only) and convert them.
+
+    Parameters
+    ----------
+    room_counts : sequence of (room type, number of rooms)
+        The thesis had 7 offices, 7 kitchens and 6 living rooms (Sec. 5.2).
+    n_arrangements : int
+        Arrangements per room (the thesis had three to five labellers per room).
+    first_seed : int
+        Layout seeds ``first_seed, first_seed + 1, ...`` are used for every type.
+
+    Returns
+    -------
+    list of LabelledRoom
+    """
+    from sim_bridge.room_generator import generate_room  # the generator is a sibling package
+    from sim_bridge.scene_format import scene_to_dict
+
+    scenes = [scene_to_dict(generate_room(room_type, first_seed + k, a))
+              for room_type, count in room_counts for k in range(count)
+              for a in range(n_arrangements)]
+    return group_scenes(scenes, categories)
