@@ -3,6 +3,7 @@
 Usage::
 
     python -m sim_bridge.evaluation.figures --out docs/figures/sim_four_rooms.png [--seed 0]
+    python -m sim_bridge.evaluation.figures --arrangements --out docs/figures/sim_arrangements.png
 
 For one room of each type (layout seed ``--seed``, arrangement 0) it shows: the RGB image
 of the view that sees most furniture and objects, the same view with each pixel coloured by
@@ -19,7 +20,8 @@ import numpy as np
 
 from sim_bridge.kinect import SimulatedKinect
 from sim_bridge.room_generator import generate_room
-from sim_bridge.scene_format import PART_LABELS, ROOM_TYPES
+from sim_bridge.geometry import rectangle_corners
+from sim_bridge.scene_format import OBJECT_CLASSES, PART_LABELS, ROOM_TYPES
 from sim_bridge.views import default_views
 from sim_bridge.world import NO_LABEL, SceneWorld, stitch
 
@@ -99,15 +101,57 @@ def four_rooms_figure(seed=0, out='docs/figures/sim_four_rooms.png', width=640, 
     return out
 
 
+def arrangements_figure(seed=0, out='docs/figures/sim_arrangements.png', n_arrangements=3):
+    """Top views of the alternative arrangements of one room of each type."""
+    fig, axes = plt.subplots(len(ROOM_TYPES), n_arrangements,
+                             figsize=(5.2 * n_arrangements, 4.6 * len(ROOM_TYPES)))
+    cmap = plt.get_cmap('tab20')
+    categories = sorted(OBJECT_CLASSES)
+    colour = {c: cmap(i % 20) for i, c in enumerate(categories)}
+    for row, room_type in enumerate(ROOM_TYPES):
+        for col in range(n_arrangements):
+            ax = axes[row, col]
+            scene = generate_room(room_type, seed, col)
+            outline = np.vstack([scene.room.outline, scene.room.outline[:1]])
+            ax.plot(outline[:, 0], outline[:, 1], 'k-', lw=1.5)
+            for item in scene.furniture:
+                c = rectangle_corners(item.position[:2], item.size[:2], item.yaw)
+                ax.fill(c[:, 0], c[:, 1], facecolor=(0.85, 0.85, 0.85), edgecolor='0.4', lw=0.8)
+                f = item.facing() * min(item.size[0], 0.4) * 0.5
+                ax.annotate('', xy=np.add(item.position[:2], f), xytext=item.position[:2],
+                            arrowprops=dict(arrowstyle='->', color='0.4', lw=0.8))
+                ax.text(item.position[0], item.position[1], item.category, fontsize=6,
+                        color='0.25', ha='center', va='top')
+            for item in scene.objects:
+                c = rectangle_corners(item.position[:2], item.size[:2], item.yaw)
+                ax.fill(c[:, 0], c[:, 1], facecolor=colour[item.category], edgecolor='k', lw=0.4)
+            ax.set_aspect('equal')
+            ax.set_title(f'{scene.scene_id}: {len(scene.objects)} objects', fontsize=10)
+    handles = [plt.Line2D([], [], marker='s', ls='', color=colour[c], markersize=8, label=c)
+               for c in categories]
+    fig.legend(handles=handles, loc='lower center', ncol=10, fontsize=9, frameon=False)
+    fig.suptitle(f'Alternative arrangements (columns) of the same furniture, layout seed {seed}; '
+                 f'grey: furniture with its front, colour: objects', fontsize=12)
+    fig.tight_layout(rect=(0, 0.04, 1, 0.98))
+    fig.savefig(out, dpi=70)
+    plt.close(fig)
+    return out
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(prog='python -m sim_bridge.evaluation.figures',
                                      description=__doc__.split('\n\n')[0])
     parser.add_argument('--out', default='docs/figures/sim_four_rooms.png')
     parser.add_argument('--seed', type=int, default=0, help='layout seed of the four rooms')
     parser.add_argument('--quick', action='store_true', help='render at 320x240')
+    parser.add_argument('--arrangements', action='store_true',
+                        help='draw the top views of three arrangements per room type instead')
     args = parser.parse_args(argv)
     if args.seed < 0:
         parser.error(f'seed: expected >= 0, got {args.seed}')
+    if args.arrangements:
+        print(arrangements_figure(args.seed, args.out))
+        return 0
     size = (320, 240) if args.quick else (640, 480)
     print(four_rooms_figure(args.seed, args.out, *size))
     return 0
