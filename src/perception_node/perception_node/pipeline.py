@@ -21,7 +21,11 @@ class PerceptionParams:
     """Hyperparameters of :func:`segment_scene`.
 
     The first group is that of :class:`~.region_growing.RegionGrowing`
-    (``adaptive_range_m = 0`` turns the depth-dependent smoothing off); then:
+    (``adaptive_range_m = 0`` turns the depth-dependent smoothing off). Its
+    defaults here, unlike the estimator's plain Rabbani defaults, add the
+    relaxed second pass and one ring of border absorption: they were chosen
+    on the development rooms of :mod:`.evaluation.segmentation` (layout
+    seeds 100-101) and the tabletop world, never on the test rooms. Then:
 
     feature_stride : int
         Organised clouds: per-point feature statistics from every
@@ -43,6 +47,8 @@ class PerceptionParams:
     window: int = 5
     adaptive_range_m: float = 1.2
     max_window_scale: float = 3.0
+    relaxed_curvature_threshold: float = 0.1
+    relaxed_angle_threshold_deg: float = 15.0
     absorb_rounds: int = 1
     cluster_remainder: bool = False
     voxel_size_m: float = 0.02

@@ -43,7 +43,48 @@ def _norm3(dx, dy, dz):
     return np.sqrt(dx * dx + dy * dy + dz * dz)
 
 
-def grow_regions(seedable, i, j, dot, smooth, cluster_remainder=False, absorb_rounds=0):
+def _grow_pass(seedable, i, j, dot, smooth):
+    """One pass of region growing: components of seedable nodes, then attachment."""
+    m = len(seedable)
+    labels = np.full(m, UNLABELLED, dtype=np.int64)
+    si, sj = seedable[i], seedable[j]
+    both = si & sj & smooth
+    graph = coo_matrix((np.ones(int(both.sum()), dtype=np.int8), (i[both], j[both])), shape=(m, m))
+    _, comp = connected_components(graph, directed=False)
+    labels[seedable] = comp[seedable]
+    # Attach each high-curvature node to its most parallel seedable neighbour.
+    one = (si ^ sj) & smooth
+    node = np.where(si[one], j[one], i[one])
+    via = np.where(si[one], i[one], j[one])
+    _assign_best(labels, node, labels[via], dot[one])
+    return labels
+
+
+def _assign_best(labels, node, label, score):
+    """labels[node] = the label of the highest-scoring candidate of each node."""
+    if len(node) == 0:
+        return
+    order = np.lexsort((-np.nan_to_num(score, nan=-2.0), node))
+    node, label = node[order], label[order]
+    first = np.ones(len(node), dtype=bool)
+    first[1:] = node[1:] != node[:-1]
+    labels[node[first]] = label[first]
+
+
+def _dissolve_small(labels, min_nodes):
+    if min_nodes <= 1:
+        return
+    ok = labels >= 0
+    if not np.any(ok):
+        return
+    sizes = np.bincount(labels[ok])
+    small = np.zeros(len(labels), dtype=bool)
+    small[ok] = sizes[labels[ok]] < min_nodes
+    labels[small] = UNLABELLED
+
+
+def grow_regions(seedable, i, j, dot, smooth, *, relaxed_seedable=None, relaxed_smooth=None,
+                 min_region_nodes=0, absorb_rounds=0, cluster_remainder=False):
     """Region growing on a graph of continuous neighbour pairs (Rabbani et al. 2006).
 
     Parameters
@@ -59,15 +100,24 @@ def grow_regions(seedable, i, j, dot, smooth, cluster_remainder=False, absorb_ro
         join.
     smooth : (e,) bool
         Pairs that also pass the normal-angle test.
-    cluster_remainder : bool
-        Give the nodes that no region reached the ids of their connected
-        components under continuity alone (curved or small objects whose
-        every point is "high curvature", e.g. a mug), instead of -1.
+    relaxed_seedable, relaxed_smooth : (m,) bool and (e,) bool, optional
+        A second pass over the nodes the first left unlabelled (after
+        regions of fewer than ``min_region_nodes`` are dissolved), with
+        looser curvature and angle tests: small curved objects (a mug seen
+        at 2 m has about 13 degrees between neighbouring grid normals and
+        grows only slivers in the first pass) become regions of their own,
+        while the narrow, very curved bands along creases stay out.
+    min_region_nodes : int
+        Regions of fewer nodes are dissolved before the relaxed pass and the
+        remainder clustering.
     absorb_rounds : int
-        Before that, let regions take this many rings of the unlabelled
-        nodes continuous with them (the band of high-curvature points along
+        Then let regions take this many rings of the unlabelled nodes
+        continuous with them (the band of high-curvature points along
         creases and depth edges, whose normals are unreliable), each ring
         taking the region of its most parallel labelled neighbour.
+    cluster_remainder : bool
+        Finally give the nodes still unlabelled the ids of their connected
+        components under continuity alone, instead of -1.
 
     Returns
     -------
@@ -75,24 +125,24 @@ def grow_regions(seedable, i, j, dot, smooth, cluster_remainder=False, absorb_ro
         Region id per node (not consecutive), -1 unlabelled.
     """
     m = len(seedable)
-    labels = np.full(m, UNLABELLED, dtype=np.int64)
     if m == 0:
-        return labels
-    si, sj = seedable[i], seedable[j]
-    both = si & sj & smooth
-    graph = coo_matrix((np.ones(int(both.sum()), dtype=np.int8), (i[both], j[both])), shape=(m, m))
-    _, comp = connected_components(graph, directed=False)
-    labels[seedable] = comp[seedable]
-    # Attach each high-curvature node to its most parallel seedable neighbour.
-    one = (si ^ sj) & smooth
-    node = np.where(si[one], j[one], i[one])
-    via = np.where(si[one], i[one], j[one])
-    if len(node):
-        order = np.lexsort((-dot[one], node))
-        node, via = node[order], via[order]
-        first = np.ones(len(node), dtype=bool)
-        first[1:] = node[1:] != node[:-1]
-        labels[node[first]] = labels[via[first]]
+        return np.full(0, UNLABELLED, dtype=np.int64)
+    labels = _grow_pass(seedable, i, j, dot, smooth)
+    if relaxed_seedable is not None:
+        _dissolve_small(labels, min_region_nodes)
+        free = labels < 0
+        # Nodes touching a first-pass region are its disturbed border (their
+        # windows straddle the crease); they are left to the absorption step,
+        # so that the relaxed regions do not bridge into the first ones.
+        touch = free[i] ^ free[j]
+        border = np.zeros(m, dtype=bool)
+        border[i[touch & free[i]]] = True
+        border[j[touch & free[j]]] = True
+        free &= ~border
+        second = _grow_pass(relaxed_seedable & free, i, j, dot,
+                            relaxed_smooth & free[i] & free[j])
+        took = second >= 0
+        labels[took] = m + second[took]
     for _ in range(absorb_rounds):
         lab_i, lab_j = labels[i], labels[j]
         edge = (lab_i >= 0) ^ (lab_j >= 0)
@@ -100,13 +150,9 @@ def grow_regions(seedable, i, j, dot, smooth, cluster_remainder=False, absorb_ro
             break
         node = np.where(lab_i[edge] >= 0, j[edge], i[edge])
         src = np.where(lab_i[edge] >= 0, lab_i[edge], lab_j[edge])
-        rank = np.nan_to_num(dot[edge], nan=-2.0)
-        order = np.lexsort((-rank, node))
-        node, src = node[order], src[order]
-        first = np.ones(len(node), dtype=bool)
-        first[1:] = node[1:] != node[:-1]
-        labels[node[first]] = src[first]
+        _assign_best(labels, node, src, dot[edge])
     if cluster_remainder:
+        _dissolve_small(labels, min_region_nodes)
         free = labels < 0
         rest = free[i] & free[j]
         graph = coo_matrix((np.ones(int(rest.sum()), dtype=np.int8), (i[rest], j[rest])),
@@ -117,7 +163,7 @@ def grow_regions(seedable, i, j, dot, smooth, cluster_remainder=False, absorb_ro
         linked = np.zeros(m, dtype=bool)
         linked[i[rest]] = True
         linked[j[rest]] = True
-        labels[linked] = m + comp[linked]
+        labels[linked] = 2 * m + comp[linked]
     return labels
 
 
@@ -251,6 +297,11 @@ class RegionGrowing:
         :func:`~.normals.organised_normals`), metres. None: one window.
     max_window_scale : float
         Organised clouds: the window grows at most this many times.
+    relaxed_curvature_threshold : float
+        If > 0, a second pass over what the first left unlabelled seeds
+        regions at curvature up to this (see :func:`grow_regions`); 0 skips it.
+    relaxed_angle_threshold_deg : float
+        Normal-angle threshold of that second pass, degrees, in (0, 90).
     absorb_rounds : int
         After growing, regions take this many rings of continuous
         unlabelled neighbours (see :func:`grow_regions`), in grid nodes.
@@ -281,8 +332,9 @@ class RegionGrowing:
     def __init__(self, *, angle_threshold_deg=10.0, curvature_threshold=0.05,
                  distance_threshold_m=0.03, distance_threshold_quadratic=0.006,
                  min_segment_size=200, max_segment_size=10_000_000, stride=3, window=5,
-                 adaptive_range_m=1.2, max_window_scale=3.0, absorb_rounds=0,
-                 cluster_remainder=False, voxel_size_m=0.02, radius_m=0.06, max_nn=16):
+                 adaptive_range_m=1.2, max_window_scale=3.0, relaxed_curvature_threshold=0.0,
+                 relaxed_angle_threshold_deg=25.0, absorb_rounds=0, cluster_remainder=False,
+                 voxel_size_m=0.02, radius_m=0.06, max_nn=16):
         self.angle_threshold_deg = angle_threshold_deg
         self.curvature_threshold = curvature_threshold
         self.distance_threshold_m = distance_threshold_m
@@ -293,6 +345,8 @@ class RegionGrowing:
         self.window = window
         self.adaptive_range_m = adaptive_range_m
         self.max_window_scale = max_window_scale
+        self.relaxed_curvature_threshold = relaxed_curvature_threshold
+        self.relaxed_angle_threshold_deg = relaxed_angle_threshold_deg
         self.absorb_rounds = absorb_rounds
         self.cluster_remainder = cluster_remainder
         self.voxel_size_m = voxel_size_m
@@ -328,6 +382,12 @@ class RegionGrowing:
                              f'got {self.adaptive_range_m!r}')
         if not self.max_window_scale >= 1.0:
             raise ValueError(f'max_window_scale: expected >= 1, got {self.max_window_scale!r}')
+        if not 0.0 <= self.relaxed_curvature_threshold <= 1.0 / 3.0:
+            raise ValueError(f'relaxed_curvature_threshold: expected [0, 1/3] (0: off), '
+                             f'got {self.relaxed_curvature_threshold!r}')
+        if not 0.0 < self.relaxed_angle_threshold_deg < 90.0:
+            raise ValueError(f'relaxed_angle_threshold_deg: expected (0, 90) degrees, '
+                             f'got {self.relaxed_angle_threshold_deg!r}')
         if not (is_int(self.absorb_rounds) and self.absorb_rounds >= 0):
             raise ValueError(f'absorb_rounds: expected an int >= 0, got {self.absorb_rounds!r}')
         if not self.voxel_size_m >= 0.0:
@@ -384,12 +444,19 @@ class RegionGrowing:
         self.labels_ = out.reshape(shape)
         self.n_segments_ = n
 
-    def _grow(self, curvature, i, j, dot):
-        with np.errstate(invalid='ignore'):
-            seedable = curvature <= self.curvature_threshold  # NaN compares False
+    def _grow(self, curvature, i, j, dot, min_region_nodes=0):
+        relaxed = self.relaxed_curvature_threshold > 0.0
+        with np.errstate(invalid='ignore'):  # NaN compares False
+            seedable = curvature <= self.curvature_threshold
             smooth = dot >= np.cos(np.radians(self.angle_threshold_deg))
-        return grow_regions(seedable, i, j, dot, smooth, cluster_remainder=self.cluster_remainder,
-                            absorb_rounds=self.absorb_rounds)
+            if relaxed:
+                relaxed_seedable = curvature <= self.relaxed_curvature_threshold
+                relaxed_smooth = dot >= np.cos(np.radians(self.relaxed_angle_threshold_deg))
+        return grow_regions(seedable, i, j, dot, smooth,
+                            relaxed_seedable=relaxed_seedable if relaxed else None,
+                            relaxed_smooth=relaxed_smooth if relaxed else None,
+                            min_region_nodes=min_region_nodes, absorb_rounds=self.absorb_rounds,
+                            cluster_remainder=self.cluster_remainder)
 
     def _fit_organised(self, points, viewpoint):
         h, w, _ = points.shape
@@ -402,7 +469,8 @@ class RegionGrowing:
                                   edge_threshold_m=self.distance_threshold_m,
                                   edge_threshold_quadratic=self.distance_threshold_quadratic)
         i, j, dot = _grid_continuous_pairs(grid, field.normals, **self._test_kwargs(viewpoint))
-        node_labels = self._grow(field.curvature.ravel(), i, j, dot)
+        node_labels = self._grow(field.curvature.ravel(), i, j, dot,
+                                 min_region_nodes=self.min_segment_size // (s * s))
         node_labels = node_labels.reshape(gh, gw)
         labels = np.full((h, w), UNLABELLED, dtype=np.int64)
         # Each pixel inherits its grid node's region if it lies on the same

@@ -146,6 +146,8 @@ def test_relabel_by_size_orders_by_first_point():
     dict(min_segment_size=0), dict(min_segment_size=10, max_segment_size=5),
     dict(min_segment_size=2.5), dict(stride=0), dict(window=4), dict(adaptive_range_m=0.0),
     dict(max_window_scale=0.5), dict(voxel_size_m=-0.1), dict(radius_m=0.0), dict(max_nn=2),
+    dict(relaxed_curvature_threshold=0.5), dict(relaxed_angle_threshold_deg=0.0),
+    dict(absorb_rounds=-1),
 ])
 def test_bad_hyperparameters_raise_naming_them(kwargs):
     name = next(iter(kwargs)) if 'max_segment_size' not in kwargs else 'max_segment_size'
@@ -162,3 +164,24 @@ def test_bad_points_raise():
         RegionGrowing().fit(np.zeros((10, 3), dtype=np.int16))
     with pytest.raises(ValueError, match='viewpoint'):
         RegionGrowing().fit(np.zeros((10, 3)), viewpoint=(0.0, np.nan, 0.0))
+
+
+def test_relaxed_pass_segments_a_small_curved_bump():
+    # A 2 cm spherical cap on a plane, 4 mm pixels: neighbouring normals
+    # differ by ~11 degrees, more than the first pass allows, less than the
+    # relaxed pass's 15; the plane is unaffected.
+    r, c = np.mgrid[0:80, 0:80]
+    x, y = (c - 40) * 0.004, (r - 40) * 0.004
+    pts = np.stack([x, y, 1.5 - np.sqrt(np.clip(0.02 ** 2 - x ** 2 - y ** 2, 0.0, None))], -1)
+    bump = x ** 2 + y ** 2 < (0.95 * 0.02) ** 2
+    plain = RegionGrowing(stride=1, window=3, min_segment_size=30).fit_predict(pts)
+    assert np.all(plain[bump] == UNLABELLED)
+    relaxed = RegionGrowing(stride=1, window=3, min_segment_size=30,
+                            relaxed_curvature_threshold=0.1, relaxed_angle_threshold_deg=15.0)
+    labels = relaxed.fit_predict(pts)
+    assert np.mean(labels[bump] >= 0) > 0.8
+    cap = x ** 2 + y ** 2 < 0.02 ** 2 + 1e-12
+    for s in np.unique(labels[bump & (labels >= 0)]):
+        assert np.mean(cap[labels == s]) >= 0.9
+    plane = plain[~bump & (x ** 2 + y ** 2 > 0.03 ** 2)]
+    np.testing.assert_array_equal(labels[~bump & (x ** 2 + y ** 2 > 0.03 ** 2)], plane)

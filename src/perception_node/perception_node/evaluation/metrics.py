@@ -42,6 +42,8 @@ class SegmentationScores(NamedTuple):
         Segments in no Hoover class.
     labelled_points, valid_points : int
         Points with a segment, and points with a ground-truth part.
+    pure_points : int
+        Points (with a part) in pure segments: purity weighted by size.
     """
 
     parts: int
@@ -54,6 +56,7 @@ class SegmentationScores(NamedTuple):
     noise: int
     labelled_points: int
     valid_points: int
+    pure_points: int
 
 
 def add(a: SegmentationScores, b: SegmentationScores) -> SegmentationScores:
@@ -62,11 +65,13 @@ def add(a: SegmentationScores, b: SegmentationScores) -> SegmentationScores:
 
 
 def rates(s: SegmentationScores) -> dict:
-    """Fractions: of parts (correct, over, under, missed), of segments (pure, noise), coverage."""
+    """Fractions: of parts (correct, over, under, missed), of segments (pure, noise), of points
+    (coverage, pure90_points)."""
     p, g = max(s.parts, 1), max(s.segments, 1)
     return {'correct': s.correct / p, 'over': s.over / p, 'under': s.under / p,
             'missed': s.missed / p, 'pure90': s.pure / g, 'noise': s.noise / g,
             'coverage': s.labelled_points / max(s.valid_points, 1),
+            'pure90_points': s.pure_points / max(s.labelled_points, 1),
             'segments': s.segments, 'parts': s.parts}
 
 
@@ -109,7 +114,9 @@ def score(labels, parts, tolerance=0.8, purity=0.9, min_part_points=200) -> Segm
     overlap = np.zeros((n_segs, n_parts), dtype=np.int64)
     np.add.at(overlap, (seg_id, part_id[has_seg]), 1)
     seg_size = overlap.sum(axis=1)
-    pure = int(np.sum(overlap.max(axis=1, initial=0) >= purity * seg_size)) if n_segs else 0
+    is_pure = overlap.max(axis=1, initial=0) >= purity * seg_size
+    pure = int(is_pure.sum())
+    pure_points = int(seg_size[is_pure].sum())
 
     scored = part_size >= min_part_points
     with np.errstate(invalid='ignore', divide='ignore'):
@@ -139,4 +146,4 @@ def score(labels, parts, tolerance=0.8, purity=0.9, min_part_points=200) -> Segm
         parts=int(scored.sum()), correct=int(np.sum(pc == 1)), over=int(np.sum(pc == 2)),
         under=int(np.sum(pc == 3)), missed=int(np.sum(pc == 0)), segments=n_segs, pure=pure,
         noise=int(np.sum(~seg_used)), labelled_points=int(has_seg.sum()),
-        valid_points=int(gt.sum()))
+        valid_points=int(gt.sum()), pure_points=pure_points)

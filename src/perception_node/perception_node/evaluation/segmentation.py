@@ -43,20 +43,20 @@ def segment_all(frame, params):
             'plane_removal_dbscan': planes.reshape(frame.points.shape[:2])}
 
 
-def evaluate(frames, params, keep_figure_frame=None, room_types=()):
+def evaluate(frames, params, room_types=()):
     """Score all methods over frames.
 
     Returns
     -------
     totals : dict method -> SegmentationScores
     by_type : dict room type -> dict method -> SegmentationScores
-    shown : (frame, labels) of the frame chosen for the figure, or None
+    shown : (frame, labels) of the frame with the most scored parts (for the figure)
     """
     zero = SegmentationScores(*([0] * len(SegmentationScores._fields)))
     totals = {m: zero for m in METHODS}
     by_type = {}
-    shown = None
-    for k, frame in enumerate(frames):
+    shown, most = None, -1
+    for frame in frames:
         labels = segment_all(frame, params)
         room_type = next((t for t in room_types if frame.scene_id.startswith(t)), frame.scene_id)
         for name, lab in labels.items():
@@ -64,8 +64,9 @@ def evaluate(frames, params, keep_figure_frame=None, room_types=()):
             totals[name] = add(totals[name], s)
             by_type.setdefault(room_type, {m: zero for m in METHODS})
             by_type[room_type][name] = add(by_type[room_type][name], s)
-        if keep_figure_frame is not None and k == keep_figure_frame:
-            shown = (frame, labels)
+        n_parts = score(labels['region_growing'], frame.part).parts
+        if n_parts > most:
+            shown, most = (frame, labels), n_parts
     return totals, by_type, shown
 
 
@@ -102,11 +103,12 @@ def figure(frame, labels, path):
 
 
 def _table(totals, stream):
-    print(f'{"method":24s} {"segments":>8s} {"pure>=90%":>9s} {"correct":>8s} {"over":>6s} '
-          f'{"under":>6s} {"missed":>7s} {"noise":>6s} {"coverage":>8s}', file=stream)
+    print(f'{"method":24s} {"segments":>8s} {"pure>=90%":>9s} {"pts pure":>8s} {"correct":>8s} '
+          f'{"over":>6s} {"under":>6s} {"missed":>7s} {"noise":>6s} {"coverage":>8s}', file=stream)
     for name in METHODS:
         r = rates(totals[name])
-        print(f'{name:24s} {r["segments"]:8d} {r["pure90"]:9.3f} {r["correct"]:8.3f} '
+        print(f'{name:24s} {r["segments"]:8d} {r["pure90"]:9.3f} {r["pure90_points"]:8.3f} '
+              f'{r["correct"]:8.3f} '
               f'{r["over"]:6.3f} {r["under"]:6.3f} {r["missed"]:7.3f} {r["noise"]:6.3f} '
               f'{r["coverage"]:8.3f}', file=stream)
 
@@ -140,9 +142,8 @@ def main(argv=None):
                         help='override a PerceptionParams field of the region growing, e.g. '
                              'absorb_rounds=2 (repeatable)')
     parser.add_argument('--json', help='write the rates to this JSON file')
-    parser.add_argument('--figure', help='write a picture of one frame\'s segments here (PNG)')
-    parser.add_argument('--figure-frame', type=int, default=1,
-                        help='which frame (in order) the picture shows (default 1)')
+    parser.add_argument('--figure', help='write a picture of the segments of the frame with the '
+                                         'most parts here (PNG)')
     args = parser.parse_args(argv)
     if args.rooms < 1 or args.views < 1:
         parser.error('--rooms and --views must be >= 1')
@@ -153,9 +154,7 @@ def main(argv=None):
     t0 = time.perf_counter()
     frames = list(room_frames(ROOM_TYPES, seeds, views_per_room=views, noise_seed=args.seed))
     params = PerceptionParams(**_overrides(args.param, parser))
-    totals, by_type, shown = evaluate(frames, params,
-                                      keep_figure_frame=args.figure_frame if args.figure else None,
-                                      room_types=ROOM_TYPES)
+    totals, by_type, shown = evaluate(frames, params, room_types=ROOM_TYPES)
     print(f'{len(frames)} frames: {rooms} {"development" if args.dev else "test"} room(s) of each '
           f'of {", ".join(ROOM_TYPES)} (layout seeds {seeds[0]}-{seeds[-1]}), {views} views each; '
           f'{time.perf_counter() - t0:.0f} s')
