@@ -8,6 +8,8 @@ setup(
     name=package_name,
     version='0.1.0',
     packages=find_packages(exclude=['test']),
+    # the six UTKinect pose types and the default model (pickle-free .npz)
+    package_data={package_name: ['data/*.npz']},
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
@@ -23,6 +25,7 @@ setup(
     entry_points={
         'console_scripts': [
             'ilcrf_node = ilcrf_node.node:main',
+            'ilcrf_arrangement_eval = ilcrf_node.evaluation.arrangement:main',
         ],
     },
 )

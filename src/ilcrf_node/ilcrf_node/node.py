@@ -1,52 +1,186 @@
-"""ilcrf_node: scene labelling and arrangement with hallucinated humans (thesis Ch. 3-5).
+"""ilcrf_node: scene arrangement with hallucinated humans (thesis Ch. 3-5, Alg. 2).
 
-Until its capability lands (issue 5), the node starts, declares its
-parameters and answers every service with success=False and a message
-saying the capability is not available yet, so that callers can be
-written against the final interface now.
+Services
+--------
+arrange_objects (scene_interfaces/srv/ArrangeObjects)
+    Place objects in a scene given as a sim_bridge scene file (``scene_json``)
+    or as labelled segments; answers poses with scores, a floor-plan heatmap
+    per class and the hallucinated humans.  Bad requests (unknown types, an
+    empty scene, a room where no human fits) get ``success=False`` and a
+    message saying what was wrong.
+label_scene (scene_interfaces/srv/LabelScene)
+    Scene labelling (Sec. 5.1) is not part of this release: answered with
+    success=False and a message.
+
+Topics
+------
+hallucinated_humans (visualization_msgs/MarkerArray)
+    Skeletons of the humans of the latest arrangement, for RViz.
+hallucinated_human_poses (scene_interfaces/msg/HumanPoseArray)
+    The same humans as HumanPose messages.
+Both are reliable and transient-local (depth 1): a late subscriber gets the
+latest result.
+
+Parameters are in config/ilcrf_node.yaml; ``model_path`` empty loads the model
+shipped with the package (``ilcrf_node/data/default_model.npz``).
 """
 from __future__ import annotations
 
 import sys
+import threading
+from dataclasses import dataclass
+from importlib import resources
 
 import rclpy
-from rcl_interfaces.msg import ParameterDescriptor
-from rclpy.executors import ExternalShutdownException
+from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
+from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
+from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
 from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from scene_interfaces.msg import HumanPoseArray
 from scene_interfaces.srv import ArrangeObjects, LabelScene
+from visualization_msgs.msg import MarkerArray
+
+from .conversions import (heatmaps_to_msgs, humans_to_markers, humans_to_msgs, placements_to_msgs,
+                          request_classes, request_to_scene)
+from .errors import ArrangementError
+from .ilcrf import ILCRF
 
 _PARAMETERS = {
     'model_path': ('', 'Trained ILCRF model (.npz); empty: the model shipped with the package.'),
     'alpha_h': (1.0, 'Concentration of the Dirichlet process over latent humans (> 0).'),
-    'gibbs_sweeps': (100, 'Gibbs sweeps per inference (> 0).'),
-    'seed': (0, 'Default seed of the sampler.'),
+    'gibbs_sweeps': (100, 'Gibbs sweeps per inference (> 0); the first quarter is burn-in.'),
+    'seed': (0, 'Default seed of the sampler (used when a request gives seed 0).'),
+    'frame_id': ('world', 'Frame of the scene, the placements and the humans.'),
+    'heatmap_resolution': (0.1, 'Cell edge of the placement heatmaps, metres (> 0).'),
 }
 
-NOT_AVAILABLE = 'not available yet: ilcrf_node does not implement this service in this release (issue 5)'
+NOT_AVAILABLE = ('not available: scene labelling (LabelScene, thesis Sec. 5.1) is not '
+                 'implemented in this release of ilcrf_node')
+
+
+@dataclass(frozen=True)
+class IlcrfParams:
+    model_path: str
+    alpha_h: float
+    gibbs_sweeps: int
+    seed: int
+    frame_id: str
+    heatmap_resolution: float
+
+
+def default_model_path():
+    return str(resources.files('ilcrf_node') / 'data' / 'default_model.npz')
+
+
+def _check(name, value):
+    if name == 'alpha_h' and not value > 0:
+        return 'alpha_h must be > 0'
+    if name == 'gibbs_sweeps' and not value > 1:
+        return 'gibbs_sweeps must be > 1'
+    if name == 'heatmap_resolution' and not value > 0:
+        return 'heatmap_resolution must be > 0 metres'
+    return None
 
 
 class IlcrfNode(Node):
-    """Declare the parameters and services of ilcrf_node."""
+    """Serve scene arrangement with the ILCRF."""
 
     def __init__(self):
         super().__init__('ilcrf_node')
         for name, (default, description) in _PARAMETERS.items():
             self.declare_parameter(name, default, ParameterDescriptor(description=description))
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+        self._lock = threading.Lock()
+        self._model_for = None
+        self._model = None
+        latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        self._markers = self.create_publisher(MarkerArray, 'hallucinated_humans', latched)
+        self._poses = self.create_publisher(HumanPoseArray, 'hallucinated_human_poses', latched)
+        # Gibbs sampling takes up to seconds: its own group, so parameter services stay live
+        slow = MutuallyExclusiveCallbackGroup()
         self.create_service(LabelScene, 'label_scene', self._not_available)
-        self.create_service(ArrangeObjects, 'arrange_objects', self._not_available)
-        self.get_logger().info('started; its services answer "not available yet" until issue 5 lands')
+        self.create_service(ArrangeObjects, 'arrange_objects', self._arrange, callback_group=slow)
+        params = self._params()
+        try:
+            self._load(params.model_path)
+        except (OSError, ValueError, KeyError) as exc:
+            self.get_logger().error(f'cannot load model {params.model_path or "(default)"}: {exc}')
+        self.get_logger().info('ready: arrange_objects')
+
+    def _params(self):
+        get = lambda n: self.get_parameter(n).value  # noqa: E731
+        return IlcrfParams(str(get('model_path')), float(get('alpha_h')), int(get('gibbs_sweeps')),
+                           int(get('seed')), str(get('frame_id')),
+                           float(get('heatmap_resolution')))
+
+    def _on_set_parameters(self, params):
+        for p in params:
+            reason = _check(p.name, p.value)
+            if reason:
+                return SetParametersResult(successful=False, reason=reason)
+        return SetParametersResult(successful=True)
+
+    def _load(self, path):
+        path = path or default_model_path()
+        if self._model_for != path:
+            self._model = ILCRF.load(path)
+            self._model_for = path
+            self.get_logger().info(f'model {path}: {len(self._model.classes_)} object types')
+        return self._model
 
     def _not_available(self, request, response):
         response.success = False
         response.message = NOT_AVAILABLE
         return response
 
+    def _arrange(self, request, response):
+        params = self._params()
+        try:
+            with self._lock:
+                model = self._load(params.model_path)
+                model.alpha_h = params.alpha_h
+                model.n_test_iter = params.gibbs_sweeps
+                model.burn_in = max(1, params.gibbs_sweeps // 4)
+                room, existing = request_to_scene(request)
+                classes = request_classes(request)
+                result = model.arrange(room, classes, existing=existing,
+                                       random_state=int(request.seed) or params.seed)
+                library = model._library()
+        except (ArrangementError, ValueError, KeyError, TypeError) as exc:
+            response.success = False
+            response.message = str(exc)
+            self.get_logger().warning(f'arrange_objects refused: {exc}')
+            return response
+        except OSError as exc:
+            response.success = False
+            response.message = f'model_path: cannot load the model: {exc}'
+            return response
+        header = self._header(params.frame_id)
+        response.success = True
+        response.message = (f'placed {len(classes)} object(s) with {len(result.humans)} '
+                            f'sampled human configuration(s)')
+        response.placements = placements_to_msgs(result, room)
+        response.heatmaps = heatmaps_to_msgs(result, room, header, params.heatmap_resolution)
+        response.humans = humans_to_msgs(result, library)
+        self._poses.publish(HumanPoseArray(header=header, humans=response.humans))
+        self._markers.publish(humans_to_markers(response.humans, header))
+        self.get_logger().info(response.message)
+        return response
+
+    def _header(self, frame_id):
+        from std_msgs.msg import Header
+        return Header(stamp=self.get_clock().now().to_msg(), frame_id=frame_id)
+
 
 def main(args=None):
     rclpy.init(args=args)
     try:
         node = IlcrfNode()
-        rclpy.spin(node)
+        executor = MultiThreadedExecutor(num_threads=2)
+        executor.add_node(node)
+        executor.spin()
     except KeyboardInterrupt:
         pass
     except ExternalShutdownException:

@@ -47,7 +47,9 @@ class ObjectRelations:
         Smallest standard deviation of the yaw difference.
     max_neighbours : int or None
         Keep at most this many edges per class, those of smallest location
-        spread (a sparse E_Y); None keeps every co-occurring pair.
+        spread (a sparse E_Y); None keeps every co-occurring pair.  The default
+        3 was chosen on development rooms (generator layout seeds 50-54), never
+        on the rooms of the reported evaluation.
 
     Attributes
     ----------
@@ -60,7 +62,7 @@ class ObjectRelations:
     """
 
     def __init__(self, min_cooccurrence=0.5, min_pairs=3, location_floor=0.05, yaw_floor=0.1,
-                 max_neighbours=None):
+                 max_neighbours=3):
         self.min_cooccurrence = min_cooccurrence
         self.min_pairs = min_pairs
         self.location_floor = location_floor

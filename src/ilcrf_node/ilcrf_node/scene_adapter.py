@@ -119,3 +119,62 @@ def generate_labelled_rooms(room_counts=(('office', 7), ('kitchen', 7), ('living
               for room_type, count in room_counts for k in range(count)
               for a in range(n_arrangements)]
     return group_scenes(scenes, categories)
+
+
+def segments_to_room(labels, centers, sizes, rotations, categories=ARRANGEMENT_CATEGORIES,
+                     name='segments', room_type='', height=None):
+    """A Room and its objects from labelled segments with oriented bounding boxes.
+
+    Each segment becomes an upright box: its yaw is that of the first bounding
+    box axis projected on the floor, its extents those of the oriented box seen
+    in that yawed frame.  Segments of an arrangement category are the objects
+    already in the room; all others are scene parts.  The floor extent is that
+    of the ``floor`` segments, or of all segments if none is labelled floor.
+
+    Parameters
+    ----------
+    labels : sequence of str, length s
+    centers : (s, 3) float64, metres
+    sizes : (s, 3) float64, metres, full edge lengths along the box axes
+    rotations : (s, 3, 3) float64, box axes as columns
+    height : float, optional
+        Ceiling height (metres); default the highest segment top, at least 2.2 m.
+
+    Returns
+    -------
+    room : Room
+    existing : Arrangement
+    """
+    labels = [str(s) for s in labels]
+    n = len(labels)
+    centers = np.asarray(centers, dtype=np.float64).reshape(n, 3)
+    sizes = np.asarray(sizes, dtype=np.float64).reshape(n, 3)
+    rotations = np.asarray(rotations, dtype=np.float64).reshape(n, 3, 3)
+    if n == 0:
+        raise ValueError('labels: expected at least one labelled segment (empty scene)')
+    axis = rotations[:, :2, 0]
+    yaws = np.arctan2(axis[:, 1], axis[:, 0])
+    c, s = np.cos(yaws), np.sin(yaws)
+    to_yawed = np.zeros((n, 3, 3))
+    to_yawed[:, 0, 0], to_yawed[:, 0, 1], to_yawed[:, 1, 0], to_yawed[:, 1, 1] = c, s, -s, c
+    to_yawed[:, 2, 2] = 1.0
+    extents = np.einsum('nij,nj->ni', np.abs(to_yawed @ rotations), sizes)
+    extents = np.maximum(extents, 0.01)
+    is_obj = np.array([lab in categories for lab in labels], dtype=bool)
+    floor = np.array([lab == 'floor' for lab in labels], dtype=bool)
+    ref = floor if floor.any() else np.ones(n, dtype=bool)
+    # half extents of each box's axis-aligned footprint
+    reach = 0.5 * np.stack([np.abs(c) * extents[:, 0] + np.abs(s) * extents[:, 1],
+                            np.abs(s) * extents[:, 0] + np.abs(c) * extents[:, 1]], -1)
+    lo = (centers[ref, :2] - reach[ref]).min(axis=0)
+    hi = (centers[ref, :2] + reach[ref]).max(axis=0)
+    top = centers[:, 2] + 0.5 * extents[:, 2]
+    keep = ~is_obj & ~floor
+    ceiling = float(height) if height is not None else max(2.2, float(top.max()) + 0.05)
+    room = Room(name, room_type, np.stack([lo, hi]),
+                SceneParts([lab for lab, k in zip(labels, keep) if k], centers[keep],
+                           extents[keep], yaws[keep]), height=ceiling)
+    base = centers[is_obj].copy()
+    base[:, 2] -= 0.5 * extents[is_obj, 2]
+    existing = Arrangement([lab for lab, k in zip(labels, is_obj) if k], base, yaws[is_obj])
+    return room, existing

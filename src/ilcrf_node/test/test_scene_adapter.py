@@ -59,3 +59,22 @@ def test_group_scenes_by_room_and_file_roundtrip(tmp_path):
 def test_rejects_other_formats():
     with pytest.raises(ValueError, match='scene dict'):
         scene_dict_to_room({'format': 'other'})
+
+
+def test_segments_to_room_splits_parts_and_objects():
+    from ilcrf_node.scene_adapter import segments_to_room
+    yaw = np.pi / 2
+    rot = np.array([[np.cos(yaw), -np.sin(yaw), 0], [np.sin(yaw), np.cos(yaw), 0], [0, 0, 1]])
+    labels = ['floor', 'tableTop', 'monitor', 'wall']
+    centers = np.array([[2, 1.5, 0.0], [2, 1, 0.735], [2, 1.1, 0.95], [0, 1.5, 1.2]])
+    sizes = np.array([[4, 3, 0.01], [1.2, 0.7, 0.03], [0.5, 0.2, 0.4], [3, 0.1, 2.4]])
+    rots = np.stack([np.eye(3), rot, rot, rot])
+    room, existing = segments_to_room(labels, centers, sizes, rots)
+    assert np.allclose(room.extent, [[0, 0], [4, 3]])
+    assert room.parts.labels == ('tableTop', 'wall')
+    top = room.parts.labels.index('tableTop')
+    assert room.parts.top_heights()[top] == pytest.approx(0.75)
+    assert existing.classes == ('monitor',)
+    assert existing.positions[0, 2] == pytest.approx(0.75) and existing.yaws[0] == pytest.approx(yaw)
+    with pytest.raises(ValueError, match='empty scene'):
+        segments_to_room([], np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 3, 3)))

@@ -1,0 +1,197 @@
+"""Messages <-> the arrangement core's arrays (the thin conversion layer of ilcrf_node).
+
+Only this module and :mod:`ilcrf_node.node` import ROS message packages.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+from geometry_msgs.msg import Point, Pose, Quaternion
+from scene_interfaces.msg import HumanPose, ObjectPlacement, PlacementHeatmap
+from std_msgs.msg import ColorRGBA
+from visualization_msgs.msg import Marker, MarkerArray
+
+from .poses import KIND_NAMES
+from .scene_adapter import ARRANGEMENT_CATEGORIES, scene_dict_to_room, segments_to_room
+from .skeleton import BONES
+
+
+def yaw_to_quaternion(yaw):
+    return Quaternion(x=0.0, y=0.0, z=math.sin(0.5 * yaw), w=math.cos(0.5 * yaw))
+
+
+def quaternion_to_matrix(q):
+    """(3, 3) rotation matrix of a geometry_msgs Quaternion (normalised first)."""
+    v = np.array([q.x, q.y, q.z, q.w], dtype=np.float64)
+    n = np.linalg.norm(v)
+    x, y, z, w = v / n if n > 0 else (0.0, 0.0, 0.0, 1.0)
+    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+
+
+def request_to_scene(request):
+    """The room and the objects already in it, from an ArrangeObjects request.
+
+    Returns
+    -------
+    room : Room
+    existing : Arrangement
+
+    Raises
+    ------
+    ValueError
+        When neither or both scene inputs are set, or the scene cannot be read.
+    """
+    has_json = bool(request.scene_json.strip())
+    has_segments = len(request.scene_segments.segments) > 0 or len(request.scene_labels.labels) > 0
+    if has_json == has_segments:
+        raise ValueError('scene: expected exactly one of scene_json or scene_labels + '
+                         'scene_segments')
+    if has_json:
+        try:
+            data = json.loads(request.scene_json)
+        except json.JSONDecodeError as exc:
+            raise ValueError(f'scene_json: malformed JSON at line {exc.lineno} column '
+                             f'{exc.colno}: {exc.msg}') from None
+        return scene_dict_to_room(data)
+    by_id = {s.id: s for s in request.scene_segments.segments}
+    labels, centers, sizes, rotations = [], [], [], []
+    for lab in request.scene_labels.labels:
+        seg = by_id.get(lab.segment_id)
+        if seg is None:
+            raise ValueError(f'scene_labels: segment {lab.segment_id} is not in scene_segments')
+        p = seg.bbox_pose.position
+        labels.append(lab.label)
+        centers.append([p.x, p.y, p.z])
+        sizes.append([seg.bbox_size.x, seg.bbox_size.y, seg.bbox_size.z])
+        rotations.append(quaternion_to_matrix(seg.bbox_pose.orientation))
+    return segments_to_room(labels, np.reshape(centers, (-1, 3)), np.reshape(sizes, (-1, 3)),
+                            np.reshape(rotations, (-1, 3, 3)))
+
+
+def request_classes(request):
+    """Class of every instance to place, from ``object_classes`` and ``counts``."""
+    classes = list(request.object_classes)
+    counts = list(request.counts)
+    if counts and len(counts) != len(classes):
+        raise ValueError(f'counts: expected {len(classes)} entries (one per object class) or '
+                         f'none, got {len(counts)}')
+    counts = counts or [1] * len(classes)
+    return [c for c, n in zip(classes, counts) for _ in range(int(n))]
+
+
+def placements_to_msgs(result, room):
+    """One ObjectPlacement per placed instance."""
+    out = []
+    seen = {}
+    parts = room.parts
+    for cls, pos, yaw, score in zip(result.classes, result.positions, result.yaws,
+                                    result.scores):
+        k = seen.get(cls, 0)
+        seen[cls] = k + 1
+        msg = ObjectPlacement()
+        msg.object_id = f'{cls}_{k}'
+        msg.object_class = cls
+        # the supporting surface: the part whose top is at the placement's height below it
+        tops = parts.top_heights()
+        inside = np.all(np.abs(pos[:2] - parts.centers[:, :2]) <= 0.5 * parts.sizes[:, :2] + 0.05,
+                        axis=1) if len(parts) else np.zeros(0, dtype=bool)
+        match = np.flatnonzero(inside & (np.abs(tops - pos[2]) < 0.02))
+        msg.target_id = (f'{parts.labels[match[0]]}_{match[0]}' if match.size and pos[2] > 0.01
+                         else 'floor')
+        msg.pose = Pose(position=Point(x=float(pos[0]), y=float(pos[1]), z=float(pos[2])),
+                        orientation=yaw_to_quaternion(float(yaw)))
+        msg.stability_score = float('nan')
+        msg.semantic_score = float(score)
+        msg.score = float(score)
+        out.append(msg)
+    return out
+
+
+def heatmaps_to_msgs(result, room, header, resolution=0.1):
+    """One floor-plan PlacementHeatmap per requested class (instances summed)."""
+    lo = room.extent[0]
+    width = max(int(math.ceil((room.extent[1, 0] - lo[0]) / resolution)), 1)
+    height = max(int(math.ceil((room.extent[1, 1] - lo[1]) / resolution)), 1)
+    ix = np.clip(((result.candidate_positions[:, 0] - lo[0]) / resolution).astype(int), 0,
+                 width - 1)
+    iy = np.clip(((result.candidate_positions[:, 1] - lo[1]) / resolution).astype(int), 0,
+                 height - 1)
+    out = []
+    classes = np.array(result.classes)
+    for cls in dict.fromkeys(result.classes):
+        prob = result.probabilities[classes == cls].sum(axis=0)
+        grid = np.bincount(iy * width + ix, weights=prob, minlength=width * height)
+        grid /= grid.sum()
+        msg = PlacementHeatmap()
+        msg.header = header
+        msg.object_class = cls
+        msg.origin_x, msg.origin_y, msg.resolution = float(lo[0]), float(lo[1]), float(resolution)
+        msg.width, msg.height = width, height
+        msg.probabilities = grid.astype(np.float32).tolist()
+        out.append(msg)
+    return out
+
+
+def humans_to_msgs(result, library, max_humans=20):
+    """HumanPose messages of the most sampled humans (weights renormalised over those kept)."""
+    n = min(len(result.humans), max_humans)
+    if n == 0:
+        return []
+    humans = result.humans.subset(np.arange(n))
+    joints = humans.joints(library)
+    weights = result.human_weights[:n] / result.human_weights[:n].sum()
+    out = []
+    for k in range(n):
+        t = int(humans.pose_type[k])
+        msg = HumanPose()
+        msg.pose_type = t
+        msg.pose_type_name = f'{KIND_NAMES[int(library.kind[t])]}_{t}'
+        torso = humans.reference[k]
+        msg.pose = Pose(position=Point(x=float(torso[0]), y=float(torso[1]),
+                                       z=float(humans.z_offset[k])),
+                        orientation=yaw_to_quaternion(float(humans.yaw[k])))
+        msg.joints = [Point(x=float(p[0]), y=float(p[1]), z=float(p[2])) for p in joints[k]]
+        msg.weight = float(weights[k])
+        out.append(msg)
+    return out
+
+
+def humans_to_markers(humans, header, namespace='hallucinated_humans'):
+    """Skeleton MarkerArray (bones as a LINE_LIST, joints as a SPHERE_LIST) for RViz."""
+    array = MarkerArray()
+    clear = Marker()
+    clear.header = header
+    clear.ns = namespace
+    clear.action = Marker.DELETEALL
+    array.markers.append(clear)
+    top = max((h.weight for h in humans), default=1.0) or 1.0
+    for k, human in enumerate(humans):
+        alpha = float(0.25 + 0.75 * human.weight / top)
+        sitting = human.pose_type_name.startswith('sitting')
+        colour = ColorRGBA(r=0.9, g=0.2, b=0.2, a=alpha) if sitting else \
+            ColorRGBA(r=0.2, g=0.4, b=0.9, a=alpha)
+        bones = Marker()
+        bones.header, bones.ns, bones.id = header, namespace, 2 * k
+        bones.type, bones.action = Marker.LINE_LIST, Marker.ADD
+        bones.pose.orientation.w = 1.0
+        bones.scale.x = 0.03
+        bones.color = colour
+        bones.points = [human.joints[i] for a, b in BONES for i in (a, b)]
+        joints = Marker()
+        joints.header, joints.ns, joints.id = header, namespace, 2 * k + 1
+        joints.type, joints.action = Marker.SPHERE_LIST, Marker.ADD
+        joints.pose.orientation.w = 1.0
+        joints.scale.x = joints.scale.y = joints.scale.z = 0.06
+        joints.color = colour
+        joints.points = list(human.joints)
+        array.markers += [bones, joints]
+    return array
+
+
+__all__ = ['ARRANGEMENT_CATEGORIES', 'request_to_scene', 'request_classes', 'placements_to_msgs',
+           'heatmaps_to_msgs', 'humans_to_msgs', 'humans_to_markers', 'yaw_to_quaternion']

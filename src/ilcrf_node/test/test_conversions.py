@@ -1,0 +1,63 @@
+"""Message conversions (need the built scene_interfaces; skipped without them)."""
+
+import math
+
+import numpy as np
+import pytest
+
+pytest.importorskip('scene_interfaces.msg', reason='scene_interfaces is not built/sourced')
+pytest.importorskip('visualization_msgs.msg', reason='ROS message packages are not sourced')
+
+from ilcrf_node import conversions  # noqa: E402
+from ilcrf_node.ilcrf import ILCRF  # noqa: E402
+from scene_interfaces.srv import ArrangeObjects  # noqa: E402
+from std_msgs.msg import Header  # noqa: E402
+from toy_rooms import desk_room, desk_training_rooms  # noqa: E402
+
+
+@pytest.fixture(scope='module')
+def result():
+    model = ILCRF(n_train_iter=5, n_test_iter=10, burn_in=3, random_state=0)
+    model.fit(desk_training_rooms(n_rooms=2, n_arr=1))
+    room = desk_room('t', desk_xy=(2.0, 0.6), desk_yaw=np.pi / 2)[0]
+    return model, room, model.arrange(room, ['monitor', 'keyboard', 'keyboard'], random_state=0)
+
+
+def test_yaw_quaternion_roundtrip():
+    for yaw in (0.0, 1.0, -2.5, math.pi):
+        q = conversions.yaw_to_quaternion(yaw)
+        rot = conversions.quaternion_to_matrix(q)
+        assert math.atan2(rot[1, 0], rot[0, 0]) == pytest.approx(math.atan2(math.sin(yaw),
+                                                                            math.cos(yaw)))
+
+
+def test_request_classes_expands_counts():
+    req = ArrangeObjects.Request(object_classes=['book', 'mouse'], counts=[2, 1])
+    assert conversions.request_classes(req) == ['book', 'book', 'mouse']
+    assert conversions.request_classes(ArrangeObjects.Request(object_classes=['a'])) == ['a']
+    with pytest.raises(ValueError, match='counts'):
+        conversions.request_classes(ArrangeObjects.Request(object_classes=['a'], counts=[1, 2]))
+
+
+def test_request_needs_exactly_one_scene():
+    with pytest.raises(ValueError, match='exactly one'):
+        conversions.request_to_scene(ArrangeObjects.Request())
+    with pytest.raises(ValueError, match='malformed JSON'):
+        conversions.request_to_scene(ArrangeObjects.Request(scene_json='{'))
+
+
+def test_response_messages(result):
+    model, room, res = result
+    placements = conversions.placements_to_msgs(res, room)
+    assert [p.object_id for p in placements] == ['monitor_0', 'keyboard_0', 'keyboard_1']
+    assert placements[0].pose.position.z == pytest.approx(res.positions[0, 2])
+    heat = conversions.heatmaps_to_msgs(res, room, Header(frame_id='world'), resolution=0.2)
+    assert [h.object_class for h in heat] == ['monitor', 'keyboard']
+    assert all(abs(sum(h.probabilities) - 1.0) < 1e-4 for h in heat)
+    assert heat[0].width == 20 and heat[0].height == 20
+    humans = conversions.humans_to_msgs(res, model._library())
+    assert humans and abs(sum(h.weight for h in humans) - 1.0) < 1e-5
+    assert len(humans[0].joints) == 15
+    markers = conversions.humans_to_markers(humans, Header(frame_id='world'))
+    assert len(markers.markers) == 1 + 2 * len(humans)
+    assert len(markers.markers[1].points) == 2 * 15  # 15 bones as a line list
