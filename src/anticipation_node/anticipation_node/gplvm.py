@@ -17,11 +17,12 @@ points a smooth function of the data, ``x = g(h) = sum_j A_j k_bc(h, h_j)`` (ker
 regression with an RBF of width ``bc_width``), so the inverse mapping ``g`` used by Eq. 6.9 is
 available in closed form, with its Jacobian. The parameters ``A`` are learned instead of ``X``.
 
-Scale: the GP is learned on an *active set* of at most ``n_active`` configurations chosen by
-farthest-point sampling in the (standardised) data space. Farthest-point sampling covers the
-data manifold evenly, so the subset keeps the shape of the distribution while cost per L-BFGS
-iteration is ``O(n_active^3)``, independent of N; every one of the N frames is still embedded,
-through ``g``. This is the "principled subsampling" option of the issue (in the spirit of the
+Scale: the GP is learned on an *active set* of at most ``n_active`` configurations drawn by
+k-means++ seeding in the (standardised) data space (default; farthest-point sampling and uniform
+sampling are options). D^2 sampling covers the spread of the data while still drawing most points
+where the data are dense, so the subset keeps the shape of the distribution; pure farthest-point
+sampling picks the extremes first and starves the common poses. The cost per L-BFGS iteration is
+``O(n_active^3)``, independent of N; every one of the N frames is still embedded, through ``g``. This is the "principled subsampling" option of the issue (in the spirit of the
 informative-vector-machine active sets of the sparse GPLVM, Lawrence 2005).
 """
 from __future__ import annotations
@@ -30,7 +31,7 @@ import numpy as np
 from scipy.linalg import cho_factor, cho_solve
 from scipy.optimize import minimize
 
-__all__ = ["GPLVM", "farthest_point_indices", "rbf"]
+__all__ = ["GPLVM", "farthest_point_indices", "kmeanspp_indices", "rbf"]
 
 _JITTER = 1e-8
 
@@ -67,6 +68,22 @@ def farthest_point_indices(data: np.ndarray, n: int, rng: np.random.Generator) -
     return np.sort(chosen)
 
 
+def kmeanspp_indices(data: np.ndarray, n: int, rng: np.random.Generator) -> np.ndarray:
+    """``n`` distinct rows drawn by k-means++ seeding (probability proportional to the squared
+    distance to the rows already drawn; Arthur and Vassilvitskii 2007). Sorted (min(n, N),)."""
+    N = data.shape[0]
+    if n >= N:
+        return np.arange(N)
+    chosen = [int(rng.integers(N))]
+    dist = np.sum((data - data[chosen[0]]) ** 2, axis=1)
+    for _ in range(1, n):
+        p = dist / dist.sum() if dist.sum() > 0 else None
+        i = int(rng.choice(N, p=p))
+        chosen.append(i)
+        dist = np.minimum(dist, np.sum((data - data[i]) ** 2, axis=1))
+    return np.sort(np.unique(chosen))
+
+
 def _check_matrix(h, name: str, d: int | None = None) -> np.ndarray:
     arr = np.asarray(h, dtype=np.float64)
     if arr.ndim != 2 or (d is not None and arr.shape[1] != d):
@@ -85,7 +102,11 @@ class GPLVM:
     n_components : int
         Latent dimension q (the thesis uses 1..5, Fig. 6.5).
     n_active : int
-        Size of the farthest-point active set the GP is learned on.
+        Size of the active set the GP is learned on.
+    active_selection : {"kmeans++", "fps", "random"}
+        How the active set is drawn: k-means++ seeding (D^2 sampling: covers the data like
+        farthest-point sampling but in proportion to where the data are, so dense regions of
+        common poses are not starved), farthest-point sampling, or uniform random.
     back_constraint : {"kbr", None}
         ``"kbr"``: latent points are kernel regressions of the data (closed-form ``g(h)``).
         ``None``: latent points are free parameters; ``transform`` then optimises ``x`` by
@@ -99,10 +120,11 @@ class GPLVM:
         Seed for the active-set selection.
     """
 
-    def __init__(self, n_components=2, n_active=300, back_constraint="kbr", bc_width=None,
-                 max_iter=300, random_state=None):
+    def __init__(self, n_components=2, n_active=300, active_selection="kmeans++",
+                 back_constraint="kbr", bc_width=None, max_iter=300, random_state=None):
         self.n_components = n_components
         self.n_active = n_active
+        self.active_selection = active_selection
         self.back_constraint = back_constraint
         self.bc_width = bc_width
         self.max_iter = max_iter
@@ -114,6 +136,9 @@ class GPLVM:
             raise ValueError(f"n_components: expected int >= 1, got {self.n_components!r}")
         if not isinstance(self.n_active, (int, np.integer)) or self.n_active < 2:
             raise ValueError(f"n_active: expected int >= 2, got {self.n_active!r}")
+        if self.active_selection not in ("kmeans++", "fps", "random"):
+            raise ValueError(f"active_selection: expected 'kmeans++', 'fps' or 'random', got "
+                             f"{self.active_selection!r}")
         if self.back_constraint not in ("kbr", None):
             raise ValueError(f"back_constraint: expected 'kbr' or None, got "
                              f"{self.back_constraint!r}")
@@ -174,7 +199,14 @@ class GPLVM:
         self.mean_ = H.mean(axis=0)
         scale = H.std(axis=0)
         scale[scale < 1e-12] = 1.0
-        self.active_ = farthest_point_indices((H - self.mean_) / scale, self.n_active, rng)
+        Z = (H - self.mean_) / scale
+        if self.active_selection == "fps":
+            self.active_ = farthest_point_indices(Z, self.n_active, rng)
+        elif self.active_selection == "kmeans++":
+            self.active_ = kmeanspp_indices(Z, self.n_active, rng)
+        else:
+            self.active_ = np.sort(rng.choice(len(H), size=min(self.n_active, len(H)),
+                                              replace=False))
         Ya = H[self.active_] - self.mean_
         self.Y_ = Ya
         self.H_active_ = H[self.active_]

@@ -1,3 +1,9 @@
+import os
+
+# Small matrices: BLAS threads only fight over the 2 shared cores (measured 50x slower under load).
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
 import pytest
 
 from anticipation_node.data_paths import default_data_dir

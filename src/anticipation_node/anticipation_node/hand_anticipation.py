@@ -1,0 +1,361 @@
+"""Hand-trajectory anticipation by sampling futures and scoring them (Sec. 6.2.4, Table 6.1).
+
+For an observed history, candidate futures are sampled from the motion library (hand targets
+and torso motion of training windows whose recent hand motion resembles the observation, drawn
+with probability ``exp(-d^2 / 2 s_d^2)``). For each candidate the poses at keyframes are
+generated toward its hand targets and scored by the human part of the GP-LCRF likelihood:
+
+* ``"gplvm"`` (GP-LCRF): poses from Eq. 6.9 (L-BFGS), scored by ``L(x, h)`` of Eq. 6.4 and the
+  Gaussian latent transition of Eq. 6.6 (``x_0 = g(h)`` of the last observed pose);
+* ``"ppca"`` (PPCA-LCRF): the same with the linear PPCA mapping;
+* ``"highdim"`` (HighDim-LCRF): IK poses, a Gaussian on the distance to the nearest training
+  pose and a Gaussian transition in the 42-D space (Sec. 6.3, baseline 4);
+* ``"none"`` (ATCRF-like): IK poses, no human model (only the sampling prior ranks candidates).
+
+The score is ``log prior + w * human score``; ``w`` is chosen on the training sequences
+(leave-one-subject-out matching inside the training set, never on test data). The normalised
+scores of the candidates are the distribution over futures; the top one is the MAP anticipation.
+The transition scale of Eq. 6.6 is estimated from the training data (the thesis writes
+``N(.; 0, 1)``; unit variance is meaningless once the latent scale is learned).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .gplvm import GPLVM
+from .motion_library import RATE_HZ, MotionLibrary, history_descriptor
+from .pose_synthesis import ik_pose, synthesize_pose
+from .ppca import PPCA
+from .skeleton import D_POSE, RIGHT_HAND_SLICE
+from .trajectory import modified_hausdorff
+
+__all__ = ["HUMAN_MODELS", "HandFuture", "HandTrajectoryAnticipator", "NearestNeighbourFuture",
+           "softmax"]
+
+HUMAN_MODELS = ("none", "highdim", "ppca", "gplvm")
+_WEIGHT_GRID = (0.0, 0.001, 0.003, 0.01, 0.03, 0.1, 0.3, 1.0)
+
+
+def softmax(scores) -> np.ndarray:
+    """Normalised ``exp(scores)``; sums to 1 (uniform if every score is -inf)."""
+    s = np.asarray(scores, dtype=np.float64)
+    if s.size == 0:
+        raise ValueError("scores: expected at least one score")
+    finite = np.isfinite(s)
+    if not finite.any():
+        return np.full(s.shape, 1.0 / s.size)
+    e = np.where(finite, np.exp(s - s[finite].max()), 0.0)
+    return e / e.sum()
+
+
+@dataclass(frozen=True)
+class HandFuture:
+    """One anticipated future.
+
+    Attributes
+    ----------
+    probability : float
+    times : (m,) float, seconds after the last observation
+    hand : (m, 3) float, metres, world right-hand trajectory
+    key_times : (K,) float, seconds
+    key_poses : (K, 42) float, metres, torso-relative anticipated configurations
+    key_roots : (K, 3) float, metres, anticipated torso positions
+    """
+
+    probability: float
+    times: np.ndarray
+    hand: np.ndarray
+    key_times: np.ndarray
+    key_poses: np.ndarray
+    key_roots: np.ndarray
+
+
+def _check_history(poses, roots, n_hist):
+    poses = np.asarray(poses, dtype=np.float64)
+    roots = np.asarray(roots, dtype=np.float64)
+    if poses.ndim != 2 or poses.shape[1] != D_POSE:
+        raise ValueError(f"poses: expected (n, {D_POSE}) metres, got {poses.shape}")
+    if roots.shape != (len(poses), 3):
+        raise ValueError(f"roots: expected ({len(poses)}, 3) metres, got {roots.shape}")
+    if len(poses) < n_hist + 1:
+        raise ValueError(f"poses: history too short, need at least {n_hist + 1} samples at "
+                         f"{RATE_HZ:g} Hz, got {len(poses)}")
+    if not (np.all(np.isfinite(poses)) and np.all(np.isfinite(roots))):
+        raise ValueError("poses, roots: contain NaN or inf")
+    return poses, roots
+
+
+class HandTrajectoryAnticipator:
+    """Anticipate right-hand trajectories with a GP-LCRF-style human model or a baseline.
+
+    Parameters
+    ----------
+    human_model : {"gplvm", "ppca", "highdim", "none"}
+    n_components : int
+        Latent dimension of the GPLVM / PPCA.
+    n_candidates : int
+        Futures sampled per anticipation.
+    keyframe_s : float
+        Spacing of the anticipated poses, seconds.
+    history_s, horizon_s : float
+        Matched history and longest anticipation, seconds.
+    lam : float, 1/m^2
+        Target weight of Eq. 6.9.
+    n_active, max_iter : int
+        GPLVM active-set size and L-BFGS iterations.
+    pose_iter : int
+        L-BFGS iterations of Eq. 6.9 per pose.
+    model_weight : float or None
+        Weight ``w`` of the human score; ``None`` chooses it on the training data.
+    n_train_poses : int
+        Poses subsampled (evenly in time) for the human models.
+    n_calibration : int
+        Training observation points used to choose ``model_weight``.
+    random_state : int or None
+    """
+
+    def __init__(self, human_model="gplvm", n_components=2, n_candidates=16, keyframe_s=0.5,
+                 history_s=0.5, horizon_s=3.0, lam=1e4, n_active=250, max_iter=200,
+                 pose_iter=15, model_weight=None, n_train_poses=3000, n_calibration=60,
+                 random_state=None):
+        self.human_model = human_model
+        self.n_components = n_components
+        self.n_candidates = n_candidates
+        self.keyframe_s = keyframe_s
+        self.history_s = history_s
+        self.horizon_s = horizon_s
+        self.lam = lam
+        self.n_active = n_active
+        self.max_iter = max_iter
+        self.pose_iter = pose_iter
+        self.model_weight = model_weight
+        self.n_train_poses = n_train_poses
+        self.n_calibration = n_calibration
+        self.random_state = random_state
+
+    # ------------------------------------------------------------------ fit
+    def fit(self, sequences):
+        """Learn from a list of ``UniformSequence`` (training subjects only); returns self."""
+        if self.human_model not in HUMAN_MODELS:
+            raise ValueError(f"human_model: expected one of {HUMAN_MODELS}, got "
+                             f"{self.human_model!r}")
+        if not sequences:
+            raise ValueError("sequences: expected at least one training sequence")
+        rng = np.random.default_rng(self.random_state)
+        self.library_ = MotionLibrary(history_s=self.history_s, horizon_s=self.horizon_s).fit(
+            sequences)
+        lib = self.library_
+        # sampling scale: median distance of a window to its nearest other-subject window
+        probe = rng.choice(len(lib.descriptors_), size=min(200, len(lib.descriptors_)),
+                           replace=False)
+        nn = [np.min(lib.distances(lib.descriptors_[i], exclude_group=lib.groups_[i]))
+              for i in probe]
+        nn = np.asarray(nn)
+        self.match_scale_ = float(np.median(nn[np.isfinite(nn)])) if np.isfinite(nn).any() else 0.1
+        poses = np.concatenate([s.poses for s in sequences])
+        take = np.linspace(0, len(poses) - 1, min(self.n_train_poses, len(poses))).astype(int)
+        P = poses[take]
+        k = int(round(self.keyframe_s * RATE_HZ))
+        steps = np.concatenate([s.poses[k:] - s.poses[:-k] for s in sequences if len(s.poses) > k])
+        if self.human_model == "gplvm":
+            self.pose_model_ = GPLVM(n_components=self.n_components, n_active=self.n_active,
+                                     max_iter=self.max_iter, random_state=rng.integers(2**31)).fit(P)
+        elif self.human_model == "ppca":
+            self.pose_model_ = PPCA(n_components=self.n_components).fit(P)
+        else:
+            self.pose_model_ = None
+        if self.pose_model_ is not None:
+            lat = [self.pose_model_.transform(s.poses[::k]) for s in sequences]
+            d = np.concatenate([np.sum(np.diff(x, axis=0) ** 2, axis=1) for x in lat if len(x) > 1])
+            self.transition_var_ = float(max(np.mean(d), 1e-9))
+        else:
+            self.transition_var_ = float(max(np.mean(np.sum(steps ** 2, axis=1)), 1e-9))
+        self.lib_state_ = self._represent(lib.poses_)
+        self.lib_prev_state_ = self._represent(lib.poses_ - lib.pose_velocity_)
+        if self.human_model == "highdim":
+            self.train_poses_ = P[:: max(1, len(P) // 1500)]
+            d = self._nn_sq(self.train_poses_[::7], exclude_self=True)
+            self.nn_var_ = float(max(np.mean(d), 1e-9))
+        if self.model_weight is not None or self.human_model == "none":
+            self.model_weight_ = 0.0 if self.model_weight is None else float(self.model_weight)
+        else:
+            self.model_weight_ = self._calibrate(sequences, self.n_calibration, rng)
+        return self
+
+    def _nn_sq(self, H, exclude_self=False):
+        d = (np.sum(H ** 2, 1)[:, None] + np.sum(self.train_poses_ ** 2, 1)[None]
+             - 2 * H @ self.train_poses_.T)
+        if exclude_self:
+            d[d < 1e-12] = np.inf
+        return np.maximum(d.min(axis=1), 0.0)
+
+    def _calibrate(self, sequences, n, rng):
+        """Choose ``w`` minimising the top-1 MHD on training observation points."""
+        nh, nf = self.library_.n_hist_, self.library_.n_future_
+        errs = []
+        tries = 0
+        while len(errs) < n and tries < 20 * n:
+            tries += 1
+            s = sequences[rng.integers(len(sequences))]
+            if len(s.times) < nh + nf + 2 or s.labels.max() < 0:
+                continue
+            i = int(rng.integers(nh, len(s.times) - nf))
+            if s.labels[i] < 0:
+                continue
+            comp = self._candidates(s.poses[: i + 1], s.roots[: i + 1], self.horizon_s, rng,
+                                    exclude_group=s.group)
+            true = s.hands[i + 1: i + nf + 1]
+            e = [modified_hausdorff(c["hand"], true) for c in comp["futures"]]
+            errs.append((comp["prior"], comp["human"], np.asarray(e)))
+        if not errs:
+            return 0.0
+        best_w, best = 0.0, np.inf
+        for w in _WEIGHT_GRID:
+            mhd = np.mean([e[np.argmax(p + w * h)] for p, h, e in errs])
+            if mhd < best - 1e-9:
+                best_w, best = w, mhd
+        return best_w
+
+    # ------------------------------------------------------------------ anticipation
+    def _represent(self, H):
+        """Rows of ``H`` (n, 42) in the space the human model measures dynamics in."""
+        if self.pose_model_ is None:
+            return np.asarray(H, dtype=np.float64)
+        return self.pose_model_.transform(H)
+
+    def _human_score(self, key_poses, h_now, h_prev, w):
+        """Human part of the GP-LCRF log-likelihood of one candidate (Eq. 6.3-6.6).
+
+        * the configuration potential of every anticipated keyframe pose: ``L(x, h)``
+          (Eq. 6.4) for the latent models, a Gaussian on the nearest-training-pose distance
+          for HighDim;
+        * the Gaussian transition between the observed and the anticipated segment
+          (Eq. 6.6), applied to the state and to its velocity over the matched history: the
+          candidate's own state where its future starts (library window ``w``) must continue
+          the observed ``(x_0, x_0 - x_-k)``, and the first keyframe must follow ``x_0``.
+        """
+        if self.human_model == "none":
+            return 0.0, 0.0
+        x_now, x_prev = self._represent(np.vstack([h_now, h_prev]))
+        xc, xc_prev = self.lib_state_[w], self.lib_prev_state_[w]
+        jump = np.sum((x_now - xc) ** 2) + np.sum(((x_now - x_prev) - (xc - xc_prev)) ** 2)
+        if self.human_model == "highdim":
+            pose_term = -np.sum(self._nn_sq(key_poses)) / (2 * self.nn_var_)
+            first = key_poses[0]
+        else:
+            X = self.pose_model_.transform(key_poses)
+            pose_term = float(np.sum(self.pose_model_.log_likelihood(X, key_poses)))
+            first = X[0]
+        step = np.sum((first - x_now) ** 2)
+        return float(pose_term), float(-(jump + step) / (2 * self.transition_var_))
+
+    def _candidates(self, poses, roots, horizon_s, rng, exclude_group=None):
+        lib = self.library_
+        nh = lib.n_hist_
+        desc = history_descriptor(poses, nh)
+        d = lib.distances(desc, exclude_group=exclude_group)
+        order = np.argsort(d)[: max(10 * self.n_candidates, 50)]
+        order = order[np.isfinite(d[order])]
+        logp = -d[order] ** 2 / (2 * self.match_scale_ ** 2)
+        p = softmax(logp)
+        n = min(self.n_candidates, int(np.count_nonzero(p > 0)), len(order))
+        pick = rng.choice(len(order), size=n, replace=False, p=p)
+        nf = int(round(min(horizon_s, self.horizon_s) * RATE_HZ))
+        k = max(1, int(round(self.keyframe_s * RATE_HZ)))
+        key_idx = np.unique(np.append(np.arange(k, nf + 1, k), nf))
+        h_now, root_now = poses[-1], roots[-1]
+        hand_now = h_now[RIGHT_HAND_SLICE]
+        t_key = key_idx / RATE_HZ
+        t_all = np.arange(1, nf + 1) / RATE_HZ
+        futures, human, prior = [], [], []
+        for j in pick:
+            w = order[j]
+            key_poses = np.empty((len(key_idx), D_POSE))
+            h = h_now
+            for a, ki in enumerate(key_idx):
+                target = hand_now + lib.future_hand_[w, ki]
+                if self.human_model in ("gplvm", "ppca"):
+                    h, _ = synthesize_pose(self.pose_model_, h, target, lam=self.lam,
+                                           max_iter=self.pose_iter)
+                else:
+                    h = ik_pose(h, target)
+                key_poses[a] = h
+            key_roots = root_now + lib.future_root_[w, key_idx]
+            hand_key = key_roots + key_poses[:, RIGHT_HAND_SLICE]
+            tt = np.concatenate([[0.0], t_key])
+            hk = np.vstack([root_now + hand_now, hand_key])
+            hand = np.stack([np.interp(t_all, tt, hk[:, c]) for c in range(3)], axis=1)
+            parts = self._human_score(key_poses, h_now, poses[-1 - nh], w)
+            futures.append({"hand": hand, "key_poses": key_poses, "key_roots": key_roots,
+                            "human_parts": parts})
+            human.append(sum(parts))
+            prior.append(logp[j])
+        return {"futures": futures, "human": np.asarray(human), "prior": np.asarray(prior),
+                "times": t_all, "key_times": t_key}
+
+    def anticipate(self, poses, roots, horizon_s=None, top_k=3, random_state=None):
+        """Distribution over the top-k futures of an observed history.
+
+        Parameters
+        ----------
+        poses : (n, 42) float, metres, torso-relative configurations at ``RATE_HZ``
+        roots : (n, 3) float, metres, torso positions
+        horizon_s : float, seconds (default: the fitted ``horizon_s``)
+        top_k : int
+        random_state : int or None
+            Seed of the future sampling.
+
+        Returns
+        -------
+        list of HandFuture
+            Most probable first; probabilities renormalised over the k returned (sum to 1).
+        """
+        if not hasattr(self, "library_"):
+            raise RuntimeError("HandTrajectoryAnticipator: call fit first")
+        poses, roots = _check_history(poses, roots, self.library_.n_hist_)
+        horizon_s = self.horizon_s if horizon_s is None else float(horizon_s)
+        if not 0 < horizon_s <= self.horizon_s + 1e-9:
+            raise ValueError(f"horizon_s: expected (0, {self.horizon_s}] seconds, got {horizon_s}")
+        if not isinstance(top_k, (int, np.integer)) or top_k < 1:
+            raise ValueError(f"top_k: expected int >= 1, got {top_k!r}")
+        rng = np.random.default_rng(random_state)
+        comp = self._candidates(poses, roots, horizon_s, rng)
+        prob = softmax(comp["prior"] + self.model_weight_ * comp["human"])
+        order = np.argsort(-prob, kind="stable")[:top_k]
+        p = prob[order] / prob[order].sum()
+        return [HandFuture(probability=float(pi), times=comp["times"],
+                           hand=comp["futures"][i]["hand"], key_times=comp["key_times"],
+                           key_poses=comp["futures"][i]["key_poses"],
+                           key_roots=comp["futures"][i]["key_roots"])
+                for pi, i in zip(p, order)]
+
+
+class NearestNeighbourFuture:
+    """Baseline: copy the future of the nearest training window in the high-dimensional space.
+
+    The window descriptor is the 42-D configuration and its change over the matched history
+    (84-D, metres); the anticipated hand is the current hand plus the neighbour's displacement.
+    """
+
+    def __init__(self, history_s=0.5, horizon_s=3.0):
+        self.history_s = history_s
+        self.horizon_s = horizon_s
+
+    def fit(self, sequences):
+        """Index the training windows; returns self."""
+        self.library_ = MotionLibrary(history_s=self.history_s, horizon_s=self.horizon_s).fit(
+            sequences)
+        self.desc_ = np.hstack([self.library_.poses_, self.library_.pose_velocity_])
+        return self
+
+    def predict(self, poses, roots, horizon_s=None):
+        """World right-hand trajectory (m, 3) at ``RATE_HZ`` after the last observation."""
+        lib = self.library_
+        poses, roots = _check_history(poses, roots, lib.n_hist_)
+        nf = int(round(min(horizon_s or self.horizon_s, self.horizon_s) * RATE_HZ))
+        q = np.concatenate([poses[-1], poses[-1] - poses[-1 - lib.n_hist_]])
+        w = int(np.argmin(np.linalg.norm(self.desc_ - q, axis=1)))
+        hand_now = roots[-1] + poses[-1, RIGHT_HAND_SLICE]
+        return (hand_now + lib.future_root_[w, 1: nf + 1] + lib.future_hand_[w, 1: nf + 1])
