@@ -1,6 +1,7 @@
 """Simulated robot experiment: an analogue of thesis Table 7.3 (Sec. 7.5.6).
 
-For each object-area pair and each of ``--trials`` trials, the object and
+For each of the 10 placing tasks of Table 7.3 (or every pair, with
+``--all-pairs``) and each of ``--trials`` trials, the object and
 the area are perceived afresh (new sensor noise and view azimuths), the NENO
 shared-sparsity model (trained without the pair's object and area) ranks
 sampled placements, and a simulated gripper executes the top one: the object
@@ -34,6 +35,11 @@ from placing_node.labeller import LabelSettings, StabilityLabeller
 from placing_node.preferences import preferred
 from placing_node.ranking import PlacementModel, RankSettings, rank_placements
 from placing_node.world import PhysicsWorld
+
+
+# the 10 placing tasks of the thesis's robotic experiments (Table 7.3)
+TABLE_7_3_TASKS = ('plate|rack1', 'plate|rack3', 'plate|flat', 'martini_glass|rack1', 'martini_glass|rack3',
+                   'martini_glass|flat', 'martini_glass|stemware_holder', 'bowl|rack1', 'bowl|rack3', 'bowl|flat')
 
 
 def execute(object_model, area_model, rotation, translation, settings=LabelSettings(),
@@ -118,11 +124,18 @@ def main(argv=None):
     parser.add_argument('--trials', type=int, default=10)
     parser.add_argument('--quick', action='store_true', help='4 pairs, 2 trials, 500 solver iterations')
     parser.add_argument('--max-iter', type=int, default=3000)
+    parser.add_argument('--all-pairs', action='store_true', help='all 27 pairs, not the 10 tasks of Table 7.3')
     parser.add_argument('--out', default='out/placing/robot.json')
     args = parser.parse_args(argv)
     data = load_dataset(args.data)
     rng = np.random.default_rng(args.seed)
-    pairs = [0, 1, 17, 23] if args.quick else range(len(data['pair_names']))
+    names = list(data['pair_names'])
+    if args.quick:
+        pairs = [names.index(n) for n in ('plate|flat', 'plate|rack1', 'candy_cane|flat', 'spoon|flat')]
+    elif args.all_pairs:
+        pairs = range(len(names))
+    else:
+        pairs = [names.index(n) for n in TABLE_7_3_TASKS]
     trials = 2 if args.quick else args.trials
     t0 = time.time()
     rows = [run_pair(data, p, trials, rng, 500 if args.quick else args.max_iter) for p in pairs]

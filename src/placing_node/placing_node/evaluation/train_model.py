@@ -1,0 +1,40 @@
+"""Train the model shipped with placing_node: the shared-sparsity SVM (Eq. 7.3)
+on the training splits of every object-area pair, one task per pair.
+
+    python -m placing_node.evaluation.train_model --data out/placing/dataset.npz \
+        --out src/placing_node/models/placing_model.npz
+"""
+
+import argparse
+import os
+
+import numpy as np
+
+from placing_node.dataset import load_dataset
+from placing_node.evaluation.learning import make_learner
+from placing_node.ranking import PlacementModel
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument('--data', default='out/placing/dataset.npz')
+    parser.add_argument('--seed', type=int, default=0, help='unused: the solver is deterministic')
+    parser.add_argument('--quick', action='store_true', help='500 solver iterations')
+    parser.add_argument('--max-iter', type=int, default=3000)
+    parser.add_argument('--out', default='out/placing/placing_model.npz')
+    args = parser.parse_args(argv)
+    data = load_dataset(args.data)
+    train = data['split'] == 0
+    X, y, tasks = data['X'][train], data['y'][train], data['pair'][train]
+    good = [t for t in np.unique(tasks) if y[tasks == t].any() and (~y[tasks == t]).any()]
+    m = np.isin(tasks, good)
+    est = make_learner('shared', 500 if args.quick else args.max_iter).fit(X[m], y[m], tasks[m])
+    names = [str(data['pair_names'][t]) for t in est.tasks_]
+    model = PlacementModel.from_estimator(est, tasks=names)
+    os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
+    model.save(args.out)
+    print(f'{len(names)} task models ({m.sum()} placements, {est.n_iter_} FISTA iterations) -> {args.out}')
+
+
+if __name__ == '__main__':
+    main()
