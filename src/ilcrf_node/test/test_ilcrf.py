@@ -129,3 +129,27 @@ def test_neighbourhood_mode_picks_the_densest_cluster():
     counts = np.array([[3, 3, 3, 5]])
     best, score = neighbourhood_mode(pos, counts, radius=0.15)
     assert np.allclose(best[0], [0.1, 0, 0]) and score[0] == pytest.approx(9 / 14)
+
+
+def test_affordance_topics_are_shared_by_similar_types():
+    from ilcrf_node.affordance import sample_affordance
+    from ilcrf_node.ilcrf import _TopicState
+    near = np.array([np.log(0.5), 0.2, 0.0, 4.0, np.pi, 6.0, -0.2, 0.05])
+    far = np.array([np.log(2.5), 0.2, 0.0, 1.0, 0.0, 0.5, -1.0, 0.1])
+    parts = [sample_affordance(t, 150, random_state=k)
+             for k, t in enumerate((near, near, far, near))]
+    feats = tuple(np.concatenate([p[i] for p in parts]) for i in range(4))
+    cls = np.repeat(np.arange(4), 150)
+    rng = np.random.default_rng(0)
+    topics = _TopicState(4, rng)
+    model = ILCRF(alpha_psi=1.0)
+    for _ in range(10):
+        topics.sample(feats, cls, model, rng)
+    assert topics.omega[0] == topics.omega[1] == topics.omega[3] != topics.omega[2]
+    assert topics.n_topics == 2
+
+
+def test_fit_with_topics_records_them(rooms):
+    m = ILCRF(n_train_iter=4, affordance_topics=True, random_state=0).fit(rooms[:2])
+    assert m.class_topic_.shape == (len(m.classes_),)
+    assert len(m.trace_['n_topics']) == 4 and m.theta_.shape == (len(m.classes_), 8)
