@@ -134,8 +134,9 @@ def node_features(points, labels, rgb, viewpoint=(0.0, 0.0, 0.0), stride=1) -> S
         gives the HOG columns; an unorganised one has NaN there.
     labels : (h, w) or (n,) int
         Segment id per point, -1 for none.
-    rgb : (h, w, 3) or (n, 3) uint8
-        Colour per point.
+    rgb : (h, w, 3) or (n, 3) uint8, or None
+        Colour per point. Without colour the 13 colour columns and the HOG
+        columns are NaN.
     viewpoint : (3,) float, metres
         Sensor position: normals face it, and the wall distance is measured
         around its vertical axis.
@@ -151,15 +152,16 @@ def node_features(points, labels, rgb, viewpoint=(0.0, 0.0, 0.0), stride=1) -> S
         One row per segment id present (with at least one finite point).
     """
     points, labels, rgb = _flatten(points, labels, rgb)
-    if rgb is None:
-        raise ValueError('rgb: the colour features need one uint8 colour per point, got None')
+    has_colour = rgb is not None
+    if not has_colour:
+        rgb = np.zeros(points.shape, dtype=np.uint8)  # placeholder; its columns become NaN
     viewpoint = np.asarray(viewpoint, dtype=np.float64)
     if viewpoint.shape != (3,) or not np.all(np.isfinite(viewpoint)):
         raise ValueError(f'viewpoint: expected (3,) finite float metres, got {viewpoint!r}')
     if isinstance(stride, bool) or not isinstance(stride, (int, np.integer)) or stride < 1:
         raise ValueError(f'stride: expected an int >= 1 pixels, got {stride!r}')
     organised = points.ndim == 3
-    image = rgb if organised else None
+    image = rgb if organised and has_colour else None
     if organised and stride > 1:
         points, labels, rgb = points[::stride, ::stride], labels[::stride, ::stride], \
             rgb[::stride, ::stride]
@@ -232,6 +234,8 @@ def node_features(points, labels, rgb, viewpoint=(0.0, 0.0, 0.0), stride=1) -> S
 
     values = np.concatenate([h_hist, s_hist, v_hist, hsv_mean, shape, hog, wall_mean[:, None]],
                             axis=1)
+    if not has_colour:
+        values[:, :13] = np.nan
     return SegmentFeatures(ids.astype(np.int64), NODE_FEATURE_NAMES, values,
                            counts.astype(np.int64), centroid, normal, eigenvalues, axes)
 

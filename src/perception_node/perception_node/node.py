@@ -1,23 +1,36 @@
-"""perception_node: point clouds in, segments out.
+"""perception_node: point clouds in, segments with their features out.
 
 Subscribes
-    ``camera/depth/points`` (sensor_msgs/PointCloud2, SensorDataQoS)
+    ``camera/depth/points`` (sensor_msgs/PointCloud2, SensorDataQoS: best
+    effort, a late cloud is worth nothing)
+    ``camera/pose`` (geometry_msgs/PoseStamped, reliable, depth 10): the
+    sensor position the features need (normals face it, the wall distance is
+    measured around it); ``sensor_position`` stands in until one arrives or
+    when its frame differs from the cloud's.
 Publishes
-    ``segments`` (scene_interfaces/SegmentArray, reliable, depth 10)
+    ``segments`` (scene_interfaces/SegmentArray, reliable, depth 10): the
+    segments of thesis Sec. 2.1 with the 52 Cornell node features and the
+    Eq. 2.1 edge features, names travelling with the vectors
+    ``segment_markers`` (visualization_msgs/MarkerArray, reliable, depth 1):
+    each segment's points in its own colour, for RViz (only built while
+    someone subscribes)
 Services
     ``segment_cloud`` (scene_interfaces/SegmentCloud)
 
 Segmentation runs on a worker thread; a frame that arrives while the
 worker is busy replaces the waiting one, so stale frames are dropped
-rather than queued.
+rather than queued, and memory holds at most one waiting cloud. Clouds
+larger than ``max_points`` are refused before they are converted.
 """
 from __future__ import annotations
 
 import sys
 import threading
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
+import numpy as np
 import rclpy
+from geometry_msgs.msg import PoseStamped
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
@@ -26,24 +39,57 @@ from rclpy.qos import qos_profile_sensor_data
 from scene_interfaces.msg import SegmentArray
 from scene_interfaces.srv import SegmentCloud
 from sensor_msgs.msg import PointCloud2
+from visualization_msgs.msg import MarkerArray
 
+from .marker_conversion import add_edges, segments_to_markers
+from .pipeline import PerceptionParams, segment_geometries, segment_scene
 from .plane_clustering import PlaneClusteringParams, segment_planes_and_clusters
 from .pointcloud2 import PointCloudFormatError, cloud_to_arrays
 from .segment_conversion import segments_to_msg
 
-METHOD = 'plane_removal_euclidean_clustering'
+METHODS = {'region_growing': 'smoothness_region_growing',
+           'plane_clustering': 'plane_removal_euclidean_clustering'}
+RG_PREFIX = 'region_growing.'
 
 _PARAMETERS = {
     # name: (default, description)
+    'method': ('region_growing', 'Segmenter: "region_growing" (thesis Sec. 2.1, with the Cornell '
+                                 'features) or "plane_clustering" (RANSAC planes + DBSCAN, no '
+                                 'features).'),
     'max_points': (2_000_000, 'Largest cloud accepted, points; larger clouds are refused (bounded memory).'),
-    'voxel_size': (0.02, 'Voxel edge of the downsampled cloud, metres (> 0).'),
-    'plane_distance': (0.03, 'RANSAC inlier distance of a plane, metres (> 0).'),
-    'max_planes': (8, 'Most large planes removed before clustering (>= 0).'),
-    'min_plane_points': (3000, 'Fewest points of a removed plane, at about 2 m range (>= 0).'),
-    'cluster_eps': (0.05, 'DBSCAN neighbourhood radius of the Euclidean clustering, metres (> 0).'),
-    'min_cluster_points': (10, 'DBSCAN core-point neighbourhood size, voxels (>= 0).'),
-    'min_segment_points': (200, 'Fewest points of a reported segment (>= 0).'),
-    'seed': (0, 'Seed of the RANSAC sampler.'),
+    'sensor_position': ([0.0, 0.0, 1.6], 'Sensor position [x, y, z] in the cloud frame, metres, '
+                                         'used until camera/pose gives one.'),
+    'marker_stride': (8, 'Draw every n-th point of each segment in segment_markers (>= 1).'),
+    'voxel_size': (0.02, 'plane_clustering: voxel edge of the downsampled cloud, metres (> 0).'),
+    'plane_distance': (0.03, 'plane_clustering: RANSAC inlier distance of a plane, metres (> 0).'),
+    'max_planes': (8, 'plane_clustering: most large planes removed before clustering (>= 0).'),
+    'min_plane_points': (3000, 'plane_clustering: fewest points of a removed plane (>= 0).'),
+    'cluster_eps': (0.05, 'plane_clustering: DBSCAN neighbourhood radius, metres (> 0).'),
+    'min_cluster_points': (10, 'plane_clustering: DBSCAN core-point neighbourhood size (>= 0).'),
+    'min_segment_points': (200, 'plane_clustering: fewest points of a reported segment (>= 0).'),
+    'seed': (0, 'plane_clustering: seed of the RANSAC sampler.'),
+}
+_RG_DESCRIPTIONS = {
+    'angle_threshold_deg': 'Largest normal angle between neighbours of a region, degrees (0, 90).',
+    'curvature_threshold': 'Largest surface variation of a point that propagates growth, (0, 1/3].',
+    'distance_threshold_m': 'Euclidean continuity between neighbours, metres (> 0).',
+    'distance_threshold_quadratic': 'Range-dependent continuity term, 1/metres (>= 0).',
+    'min_segment_size': 'Fewest points of a segment (>= 1).',
+    'max_segment_size': 'Most points of a segment.',
+    'stride': 'Grow on every n-th row and column of an organised cloud (>= 1).',
+    'window': 'Odd normal-estimation window on that grid, pixels (>= 3).',
+    'adaptive_range_m': 'Range beyond which the window grows with range, metres (0: off).',
+    'max_window_scale': 'Largest growth of the window (>= 1).',
+    'relaxed_curvature_threshold': 'Second-pass curvature threshold for small curved objects (0: off).',
+    'relaxed_angle_threshold_deg': 'Second-pass normal-angle threshold, degrees.',
+    'absorb_rounds': 'Rings of border points regions absorb (>= 0).',
+    'cluster_remainder': 'Group what no region took by continuity alone.',
+    'voxel_size_m': 'Unorganised clouds: voxel edge, metres (0: none).',
+    'radius_m': 'Unorganised clouds: neighbourhood radius, metres (> 0).',
+    'max_nn': 'Unorganised clouds: most neighbours per point (>= 3).',
+    'feature_stride': 'Feature statistics from every n-th row and column (>= 1).',
+    'edge_features': 'Compute the Eq. 2.1 edge features.',
+    'edge_max_points': 'Points per segment in the edge closest-point search (>= 1).',
 }
 
 
@@ -51,42 +97,69 @@ _PARAMETERS = {
 class PerceptionConfig:
     """Parameters of the node, read once and handed to the core."""
 
+    method: str
     max_points: int
+    sensor_position: tuple
+    marker_stride: int
     segmentation: PlaneClusteringParams
+    perception: PerceptionParams
 
 
 def _config_from(values: dict) -> PerceptionConfig:
-    seg = PlaneClusteringParams(**{k: v for k, v in values.items() if k != 'max_points'})
+    if values['method'] not in METHODS:
+        raise ValueError(f"method: expected one of {sorted(METHODS)}, got {values['method']!r}")
     if values['max_points'] <= 0:
         raise ValueError(f"max_points: expected > 0, got {values['max_points']}")
-    return PerceptionConfig(int(values['max_points']), seg)
+    position = tuple(float(v) for v in values['sensor_position'])
+    if len(position) != 3 or not np.all(np.isfinite(position)):
+        raise ValueError(f'sensor_position: expected [x, y, z] finite metres, got {position}')
+    if values['marker_stride'] < 1:
+        raise ValueError(f"marker_stride: expected >= 1, got {values['marker_stride']}")
+    plane_names = {f.name for f in fields(PlaneClusteringParams)}
+    seg = PlaneClusteringParams(**{k: v for k, v in values.items() if k in plane_names})
+    rg = PerceptionParams(**{k[len(RG_PREFIX):]: v for k, v in values.items()
+                             if k.startswith(RG_PREFIX)})
+    return PerceptionConfig(values['method'], int(values['max_points']), position,
+                            int(values['marker_stride']), seg, rg)
+
+
+def _all_parameters() -> dict:
+    out = dict(_PARAMETERS)
+    for name, default in PerceptionParams().as_dict().items():
+        out[RG_PREFIX + name] = (default, _RG_DESCRIPTIONS[name])
+    return out
 
 
 class PerceptionNode(Node):
-    """Segment incoming clouds and publish the segments."""
+    """Segment incoming clouds and publish the segments, their features and markers."""
 
     def __init__(self):
         super().__init__('perception_node')
-        for name, (default, description) in _PARAMETERS.items():
+        self._param_specs = _all_parameters()
+        for name, (default, description) in self._param_specs.items():
             self.declare_parameter(name, default, ParameterDescriptor(description=description))
         self.config = _config_from(self._parameter_values())
         self.add_on_set_parameters_callback(self._on_set_parameters)
 
         self._publisher = self.create_publisher(SegmentArray, 'segments', 10)
+        self._markers = self.create_publisher(MarkerArray, 'segment_markers', 1)
         self.create_subscription(PointCloud2, 'camera/depth/points', self._on_cloud,
                                  qos_profile_sensor_data)
+        self.create_subscription(PoseStamped, 'camera/pose', self._on_pose, 10)
         self.create_service(SegmentCloud, 'segment_cloud', self._on_segment_cloud,
                             callback_group=MutuallyExclusiveCallbackGroup())
+        self._pose = None
         self._pending = None
         self._dropped = 0
         self._wake = threading.Condition()
         self._running = True
         self._worker = threading.Thread(target=self._work, name='segmentation', daemon=True)
         self._worker.start()
-        self.get_logger().info('segmenting camera/depth/points into segments')
+        self.get_logger().info(f'segmenting camera/depth/points into segments '
+                               f'({self.config.method})')
 
     def _parameter_values(self, overrides=()) -> dict:
-        values = {name: self.get_parameter(name).value for name in _PARAMETERS}
+        values = {name: self.get_parameter(name).value for name in self._param_specs}
         values.update({p.name: p.value for p in overrides})
         return values
 
@@ -97,6 +170,9 @@ class PerceptionNode(Node):
             return SetParametersResult(successful=False, reason=str(exc))
         self.config = config
         return SetParametersResult(successful=True)
+
+    def _on_pose(self, msg: PoseStamped):
+        self._pose = msg
 
     def _on_cloud(self, msg: PointCloud2):
         with self._wake:
@@ -115,27 +191,62 @@ class PerceptionNode(Node):
                     return
                 msg, self._pending = self._pending, None
             try:
-                segments = self.segment(msg)
-            except (PointCloudFormatError, ValueError) as exc:
+                segments, points, labels = self.segment(msg)
+            except (PointCloudFormatError, ValueError, TypeError) as exc:
                 self.get_logger().warning(f'dropped a cloud: {exc}', throttle_duration_sec=5.0)
+                continue
+            except Exception as exc:  # a bug: say so loudly, keep serving
+                self.get_logger().error(f'segmentation failed: {exc!r}', throttle_duration_sec=5.0)
                 continue
             if not self.context.ok():
                 return  # shutting down: the publisher is gone
             self._publisher.publish(segments)
+            if self._markers.get_subscription_count() > 0:
+                self._markers.publish(segments_to_markers(points, labels, msg.header,
+                                                          stride=self.config.marker_stride))
 
-    def segment(self, msg: PointCloud2) -> SegmentArray:
-        """Segment one cloud (raises PointCloudFormatError / ValueError on bad input)."""
+    def _viewpoint(self, header) -> np.ndarray:
+        pose = self._pose
+        if pose is not None and pose.header.frame_id == header.frame_id:
+            p = pose.pose.position
+            return np.array([p.x, p.y, p.z])
+        return np.asarray(self.config.sensor_position, dtype=np.float64)
+
+    def segment(self, msg: PointCloud2):
+        """Segment one cloud (raises PointCloudFormatError / ValueError on bad input).
+
+        Returns
+        -------
+        SegmentArray, the points (organised or (n, 3)) and their labels
+        """
         config = self.config
         arrays = cloud_to_arrays(msg, max_points=config.max_points)
-        result = segment_planes_and_clusters(arrays.points, config.segmentation)
-        out = segments_to_msg(result.segments, msg.header, arrays.points.shape[:2], METHOD)
+        points, rgb = arrays.points, arrays.rgb
+        if not arrays.organised:
+            points = points.reshape(-1, 3)
+            rgb = None if rgb is None else rgb.reshape(-1, 3)
+        if not np.isfinite(points).all(axis=-1).any():
+            raise ValueError('points: the cloud has no finite point')
+        shape = arrays.points.shape[:2]
+        if config.method == 'plane_clustering':
+            result = segment_planes_and_clusters(points, config.segmentation)
+            out = segments_to_msg(result.segments, msg.header, shape, METHODS[config.method])
+            labels = result.labels.reshape(points.shape[:-1])
+        else:
+            scene = segment_scene(points, rgb, self._viewpoint(msg.header), config.perception)
+            geometries = segment_geometries(points, scene, stride=config.perception.feature_stride)
+            out = segments_to_msg(geometries, msg.header, shape, METHODS[config.method],
+                                  features=scene.nodes.values, feature_names=scene.nodes.names)
+            if scene.edges is not None:
+                add_edges(out, scene.edges.pairs, scene.edges.values, scene.edges.names)
+            labels = scene.labels
         self.get_logger().debug(f'{len(out.segments)} segments')
-        return out
+        return out, points, labels
 
     def _on_segment_cloud(self, request, response):
         try:
-            response.segments = self.segment(request.cloud)
-        except (PointCloudFormatError, ValueError) as exc:
+            response.segments, _, _ = self.segment(request.cloud)
+        except (PointCloudFormatError, ValueError, TypeError) as exc:
             response.success, response.message = False, str(exc)
             return response
         response.success = True

@@ -114,6 +114,15 @@ def test_stride_subsamples_organised_clouds():
     np.testing.assert_allclose(half.column('zExtent'), full.column('zExtent') - 0.01)
 
 
+def test_without_colour_the_colour_and_hog_columns_are_nan():
+    h, w = 40, 60
+    r, c = np.mgrid[0:h, 0:w]
+    pts = np.stack([np.full((h, w), 2.0), (c - w / 2) * 0.01, 1.0 - r * 0.01], axis=-1)
+    f = node_features(pts, np.zeros((h, w), int), None)
+    assert np.all(np.isnan(f.values[0, :13])) and np.all(np.isnan(f.values[0, 20:51]))
+    assert np.all(np.isfinite(f.values[0, 13:20])) and np.isfinite(f.values[0, 51])
+
+
 def test_empty_segmentation_gives_no_rows():
     f = node_features(np.zeros((5, 3)), np.full(5, -1), np.zeros((5, 3), np.uint8))
     assert len(f) == 0 and f.values.shape == (0, 52)
@@ -125,7 +134,6 @@ def test_empty_segmentation_gives_no_rows():
     ((np.zeros((5, 3)), np.zeros(5), np.zeros((5, 3), np.uint8)), 'labels'),
     ((np.zeros((5, 3)), np.zeros(5, int), np.zeros((4, 3), np.uint8)), 'rgb'),
     ((np.zeros((5, 3)), np.zeros(5, int), np.zeros((5, 3))), 'rgb'),
-    ((np.zeros((5, 3)), np.zeros(5, int), None), 'rgb'),
     ((np.zeros((5, 3), int), np.zeros(5, int), np.zeros((5, 3), np.uint8)), 'points'),
 ])
 def test_bad_input_raises(args, match):
