@@ -9,6 +9,7 @@
     seed: 0
     publish_images: true
     publish_ground_truth: true         # sim/ground_truth, latched
+    textures: true                     # procedural textures (about 15 % of the render time)
     scene_file: ""                     # scene to load at start-up; empty: room_type
     room_type: ""                      # office | kitchen | living_room | bedroom; empty: tabletop demo
     room_seed: 0

@@ -61,6 +61,8 @@ _PARAMETERS = {
     'seed': (0, 'Seed of the depth noise.'),
     'publish_images': (True, 'Also publish the colour and depth images and camera info.'),
     'publish_ground_truth': (True, 'Publish sim/ground_truth with every frame.'),
+    'textures': (True, 'Procedural textures on floors, walls, wood and fabric of scenes '
+                       '(about 15 % of the render time).'),
     'scene_file': ('', 'Scene file to load at start-up (empty: see room_type).'),
     'room_type': ('', 'Room to generate at start-up when scene_file is empty: office, kitchen, '
                       'living_room or bedroom (empty: the tabletop demo room).'),
@@ -87,6 +89,7 @@ class SimBridgeConfig:
     seed: int
     publish_images: bool
     publish_ground_truth: bool
+    textures: bool
     scene_file: str
     room_type: str
     room_seed: int
@@ -121,7 +124,8 @@ class SimBridgeNode(Node):
 
         self._frames = 0
         self._sim = Simulator(self.config.camera_eye, self.config.camera_target,
-                              noise=self.config.noise, seed=self.config.seed)
+                              noise=self.config.noise, seed=self.config.seed,
+                              textures=self.config.textures)
         self._load_start_scene()
         self._cloud_pub = self.create_publisher(PointCloud2, 'camera/depth/points',
                                                 qos_profile_sensor_data)

@@ -95,11 +95,15 @@ class Simulator:
         Kinect depth noise and quantisation.
     seed : int
         Seed of the depth noise.
+    textures : bool
+        Procedural textures on large surfaces of generated and loaded scenes (about 15 %
+        of the render time).
     """
 
     def __init__(self, camera_eye=(0.3, -0.3, 1.6), camera_target=(2.0, 0.0, 0.74), noise=True,
-                 seed=0):
+                 seed=0, textures=True):
         self.noise = bool(noise)
+        self.textures = bool(textures)
         self.seed = int(seed)
         self._lock = threading.Lock()
         self._initial_camera = (tuple(camera_eye), tuple(camera_target))
@@ -166,7 +170,7 @@ class Simulator:
         SceneError
             When the scene is invalid (the current world stays).
         """
-        world = SceneWorld(scene)   # validates; built outside the lock
+        world = SceneWorld(scene, textures=self.textures)   # validates; built outside the lock
         try:
             views = default_views(scene)
         except CameraPoseError:
@@ -202,7 +206,7 @@ class Simulator:
                                           np.asarray(target, dtype=float)))
             return f'rebuilt {TABLETOP_SCENE_ID}'
         scene = self.scene
-        world = SceneWorld(scene)
+        world = SceneWorld(scene, textures=self.textures)
         self._swap(world, scene_to_json(scene), self._pose)
         return f'rebuilt {scene.scene_id}'
 

@@ -123,6 +123,16 @@ def test_services_work_and_bad_input_is_answered(probe, node_process):
         answer = _call(node, LoadScene, '/load_scene', request)
         assert not answer.success and words in answer.message, answer.message
 
+    twin = dict(scene['furniture'][0], id='twin_of_' + scene['furniture'][0]['id'])
+    overlapping = dict(scene, furniture=scene['furniture'] + [twin])
+    unknown = dict(scene, objects=[dict(scene['objects'][0], category='vase')])
+    for bad_scene, words in ((overlapping, 'overlapping furniture'),
+                             (unknown, "unknown object class 'vase'")):
+        answer = _call(node, LoadScene, '/load_scene',
+                       LoadScene.Request(scene_json=json.dumps(bad_scene)))
+        assert not answer.success and words in answer.message, answer.message
+        assert answer.scene_id == ok.scene_id   # the loaded scene stays
+
     supports = {o['support'] for o in scene['objects']}
     leaf = next(o for o in scene['objects'] if o['id'] not in supports)
     removed = _call(node, LoadScene, '/remove_object',
