@@ -438,6 +438,30 @@ class RegionGrowing:
                     distance_threshold_quadratic=self.distance_threshold_quadratic,
                     viewpoint=viewpoint)
 
+    @property
+    def normals_(self):
+        """(h, w, 3) or (n, 3) float64: each input point's normal (its grid node's or voxel's)."""
+        if getattr(self, '_normals', None) is None and getattr(self, '_node_field', None):
+            self._expand_node_field()
+        return self._normals
+
+    @property
+    def curvature_(self):
+        """(h, w) or (n,) float64: each input point's curvature."""
+        if getattr(self, '_curvature', None) is None and getattr(self, '_node_field', None):
+            self._expand_node_field()
+        return self._curvature
+
+    def _expand_node_field(self):
+        # Built on first use only: the full-resolution copies cost several
+        # milliseconds a frame that the pipeline never needs.
+        field, s, (h, w) = self._node_field
+        gh, gw = field.curvature.shape
+        rows = np.minimum(np.arange(h) // s, gh - 1)
+        cols = np.minimum(np.arange(w) // s, gw - 1)
+        self._normals = field.normals[rows[:, None], cols[None, :]]
+        self._curvature = field.curvature[rows[:, None], cols[None, :]]
+
     def _finish(self, labels, shape):
         """Apply the size limits (counted in input points) and renumber."""
         out, n = relabel_by_size(labels.ravel(), self.min_segment_size, self.max_segment_size)
@@ -471,6 +495,10 @@ class RegionGrowing:
         i, j, dot = _grid_continuous_pairs(grid, field.normals, **self._test_kwargs(viewpoint))
         node_labels = self._grow(field.curvature.ravel(), i, j, dot,
                                  min_region_nodes=self.min_segment_size // (s * s))
+        # Compact the region ids to 0 .. k-1 on the grid (34 k nodes, not
+        # 307 k pixels), numbered by first node; sizes are then counted in
+        # pixels below.
+        node_labels, _ = relabel_by_size(node_labels, 1, np.iinfo(np.int64).max)
         node_labels = node_labels.reshape(gh, gw)
         labels = np.full((h, w), UNLABELLED, dtype=np.int64)
         # Each pixel inherits its grid node's region if it lies on the same
@@ -493,11 +521,16 @@ class RegionGrowing:
                 with np.errstate(invalid='ignore'):
                     near = dx * dx + dy * dy + dz * dz <= limit2[:sh, :sw]  # NaN: False
                 labels[dr::s, dc::s] = np.where(near, node_labels[:sh, :sw], UNLABELLED)
-        rows = np.minimum(np.arange(h) // s, gh - 1)
-        cols = np.minimum(np.arange(w) // s, gw - 1)
-        self.normals_ = field.normals[rows[:, None], cols[None, :]]
-        self.curvature_ = field.curvature[rows[:, None], cols[None, :]]
-        self._finish(labels, (h, w))
+        self._node_field = (field, s, (h, w))
+        self._normals = self._curvature = None
+        # Size limits in pixels; ids are already in first-node order.
+        ok = labels >= 0
+        sizes = np.bincount(labels[ok], minlength=int(node_labels.max(initial=-1)) + 1)
+        keep = (sizes >= self.min_segment_size) & (sizes <= self.max_segment_size)
+        new_id = np.full(len(sizes) + 1, UNLABELLED, dtype=np.int64)
+        new_id[:-1][keep] = np.arange(int(keep.sum()))
+        self.labels_ = new_id[labels]          # labels == -1 picks the last entry, -1
+        self.n_segments_ = int(keep.sum())
 
     def _fit_unorganised(self, points, viewpoint):
         n = len(points)
@@ -505,8 +538,9 @@ class RegionGrowing:
         valid = finite_rows(flat)
         vidx = np.flatnonzero(valid)
         labels = np.full(n, UNLABELLED, dtype=np.int64)
-        self.normals_ = np.full((n, 3), np.nan)
-        self.curvature_ = np.full(n, np.nan)
+        self._node_field = None
+        self._normals = np.full((n, 3), np.nan)
+        self._curvature = np.full(n, np.nan)
         if len(vidx) < 3:
             self._finish(labels, (n,))
             return
@@ -533,6 +567,6 @@ class RegionGrowing:
                                      **self._test_kwargs(viewpoint))
         node_labels = self._grow(field.curvature, i, j, dot)
         labels[vidx] = node_labels[voxel_of]
-        self.normals_[vidx] = field.normals[voxel_of]
-        self.curvature_[vidx] = field.curvature[voxel_of]
+        self._normals[vidx] = field.normals[voxel_of]
+        self._curvature[vidx] = field.curvature[voxel_of]
         self._finish(labels, (n,))
