@@ -142,6 +142,15 @@ def test_node_segments_publishes_markers_and_answers_bad_input(node_process):
             assert not response.success and expected in response.message, response.message
         response = call(good)
         assert response.success and len(response.segments.segments) >= 3
+        # An unorganised cloud (height 1, points in any order) is segmented
+        # too; without an image its HOG columns are NaN.
+        flat = pts.reshape(-1, 3)
+        order = np.random.default_rng(0).permutation(len(flat))
+        response = call(_cloud(flat[order], rgb.reshape(-1, 3)[order]))
+        assert response.success, response.message
+        assert response.segments.cloud_height == 1 and len(response.segments.segments) >= 2
+        feats = np.array([s.features for s in response.segments.segments])
+        assert np.all(np.isnan(feats[:, 20:51])) and np.all(np.isfinite(feats[:, :20]))
         assert proc.poll() is None, 'the node died'
         node.destroy_node()
     finally:
