@@ -6,7 +6,8 @@ the area are perceived afresh (new sensor noise and view azimuths), the NENO
 shared-sparsity model (trained without the pair's object and area) ranks
 sampled placements, and a simulated gripper executes the top one: the object
 is held by a fixed constraint that is moved kinematically from 10 cm above
-the placement down to it in 0.5 s, then released; after 2 s more it must
+the placement down to it in 0.5 s (a cosine velocity profile), held still
+for 0.2 s and released; after 2 s more it must
 have stayed within the labeller's bounds (P_stability) and be in a preferred
 orientation (P_preference).  With the pre-check, each ranked placement is
 first simulated with the object models (the thesis's "w/ obj models") and
@@ -43,7 +44,7 @@ TABLE_7_3_TASKS = ('plate|rack1', 'plate|rack3', 'plate|flat', 'martini_glass|ra
 
 
 def execute(object_model, area_model, rotation, translation, settings=LabelSettings(),
-            approach=0.10, approach_time=0.5):
+            approach=0.10, approach_time=0.5, hold_time=0.2):
     """Carry the object down to a placement with a kinematic gripper and release it.
 
     Returns
@@ -61,10 +62,13 @@ def execute(object_model, area_model, rotation, translation, settings=LabelSetti
                                    childFrameOrientation=quat, physicsClientId=c)
         n = int(round(approach_time / settings.time_step))
         for k in range(1, n + 1):
-            pivot = start + (np.asarray(translation) - start) * k / n
+            # a smooth (cosine) velocity profile that ends at rest
+            frac = 0.5 - 0.5 * np.cos(np.pi * k / n)
+            pivot = start + (np.asarray(translation) - start) * frac
             pb.changeConstraint(grip, jointChildPivot=pivot, jointChildFrameOrientation=quat,
                                 maxForce=50.0, physicsClientId=c)
             world.step()
+        world.step(int(round(hold_time / settings.time_step)))  # hold still, then open
         pb.removeConstraint(grip, physicsClientId=c)
         p0 = world.pose(body)
         q0 = Rotation.from_quat(p0.quaternion)
