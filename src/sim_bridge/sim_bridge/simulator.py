@@ -72,6 +72,7 @@ class _TabletopAdapter:
         self.instance_names = names
 
     def ground_truth(self, frame):
+        """Per-pixel labels and instances of a frame (as SceneWorld.ground_truth)."""
         labels = np.full(frame.body_uid.shape, NO_LABEL, dtype=np.uint16)
         instances = np.full(frame.body_uid.shape, NO_INSTANCE, dtype=np.int32)
         for uid, (label, instance) in self._lut.items():
@@ -81,6 +82,7 @@ class _TabletopAdapter:
         return GroundTruth(labels, instances)
 
     def close(self):
+        """Disconnect the demo world's client."""
         self.world.close()
 
 
@@ -125,14 +127,17 @@ class Simulator:
 
     @property
     def scene_id(self) -> str:
+        """Id of the current scene (``'tabletop_demo'`` for the demo room)."""
         return self.scene.scene_id if self.scene is not None else TABLETOP_SCENE_ID
 
     @property
     def scene_json(self) -> str:
+        """The current scene as JSON ('' for the demo room)."""
         return self._scene_json
 
     @property
     def intrinsics(self):
+        """The Kinect's pinhole intrinsics."""
         return self._kinect.intrinsics
 
     @property

@@ -14,6 +14,7 @@ from sim_bridge.rooms.common import (corner_spots, desk_objects, desk_with_chair
 
 
 def layout(b: RoomBuilder) -> bool:
+    """Bed, nightstands, desk, shelf and their use sites; False when no bed fits."""
     u = b.rng.uniform
     widths = [w for w in (0.9, 1.2, 1.4, 1.6, 1.8)
               if w + 1.2 < float(np.ptp(b.outline, axis=0).min())]
@@ -64,6 +65,7 @@ def layout(b: RoomBuilder) -> bool:
 
 
 def arrange(b: RoomBuilder, rng):
+    """Objects of one arrangement: on the bed, the nightstands, the desk, shoes, shelves."""
     n = math.radians
     bed = next(f for f in b.furniture if f.category == 'bed')
     bed_sites = sites_of(b, bed)

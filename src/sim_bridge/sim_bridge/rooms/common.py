@@ -58,12 +58,14 @@ def desk_with_chair(b: RoomBuilder, clear=1.1):
 
 
 def inside_top(item, desk) -> bool:
+    """Whether an item's footprint lies on the top (first part) of a piece of furniture."""
     top = desk.part_boxes()[0].corners_xy()
     return bool(points_in_polygon(rectangle_corners(item.position[:2], item.size[:2], item.yaw),
                                   top).all())
 
 
 def shelf(b: RoomBuilder, max_height=2.0):
+    """A shelf against a wall and the standing use site in front of it (or None)."""
     u = b.rng.uniform
     height = u(0.8, max_height)
     levels = max(2, int(round(height / 0.36)))
@@ -76,6 +78,7 @@ def shelf(b: RoomBuilder, max_height=2.0):
 
 
 def sites_of(b, item):
+    """The use sites of a piece of furniture."""
     return [s for s in b.sites if s.furniture == item.id]
 
 

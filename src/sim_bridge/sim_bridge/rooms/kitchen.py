@@ -14,6 +14,7 @@ from sim_bridge.scene_format import wall_segments
 
 
 def layout(b: RoomBuilder) -> bool:
+    """Counters, a dining table with chairs, a shelf and their use sites; False without a counter."""
     u = b.rng.uniform
     runs = []
     for k in range(2 if u() < 0.55 else 1):
@@ -79,6 +80,7 @@ def dining_table(b: RoomBuilder, chairs=(2, 5)):
 
 
 def arrange(b: RoomBuilder, rng):
+    """Objects of one arrangement: counter tasks, laid places at the table, stored things."""
     n = math.radians
     for f in b.furniture:
         if f.category == 'counter':

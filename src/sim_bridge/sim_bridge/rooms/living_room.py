@@ -13,6 +13,7 @@ from sim_bridge.rooms.common import floor_spot_near, shelf, shelf_objects, shoes
 
 
 def layout(b: RoomBuilder) -> bool:
+    """Sofa, the TV stand it faces, coffee table, armchair, shelf; False when no TV wall fits."""
     u = b.rng.uniform
     depth, width = u(0.85, 0.95), u(1.6, 2.4)
     coffee_d = u(0.5, 0.65)
@@ -69,6 +70,7 @@ def layout(b: RoomBuilder) -> bool:
 
 
 def arrange(b: RoomBuilder, rng):
+    """Objects of one arrangement: the TV, things within reach of the sofa, cushions, shelves."""
     n = math.radians
     sofa = next(f for f in b.furniture if f.category == 'sofa')
     stand = next(f for f in b.furniture if f.category == 'tv_stand')

@@ -14,6 +14,7 @@ from sim_bridge.rooms.common import (corner_spots, desk_objects, desk_with_chair
 
 
 def layout(b: RoomBuilder) -> bool:
+    """Furniture of an office and its use sites; False when the room cannot hold a desk."""
     area = polygon_signed_area(b.outline)
     n_desks = 1 if area < 10 else int(b.rng.integers(1, 3)) if area < 16 else int(b.rng.integers(2, 4))
     desks = []
@@ -41,6 +42,7 @@ def layout(b: RoomBuilder) -> bool:
 
 
 def arrange(b: RoomBuilder, rng):
+    """Objects of one arrangement: desk work, shelves, the cabinet, a floor light, a bucket."""
     for f in b.furniture:
         if f.category == 'desk':
             for site in sites_of(b, f):
