@@ -145,15 +145,19 @@ def _box_sums(channels, half, shape):
     c0 = np.clip(cols - half, 0, w)
     c1 = np.clip(cols + half + 1, 0, w)
     stride = w + 1
-    i11, i01, i10, i00 = r1 * stride + c1, r0 * stride + c1, r1 * stride + c0, r0 * stride + c0
+    i11, i01, i10, i00 = (np.ravel(v) for v in (r1 * stride + c1, r0 * stride + c1,
+                                                r1 * stride + c0, r0 * stride + c0))
     area = (r1 - r0) * (c1 - c0)
     out = []
     table = np.zeros((h + 1, w + 1))
+    inner = table[1:, 1:]
     for ch in channels:
-        np.cumsum(ch, axis=0, out=table[1:, 1:])
-        np.cumsum(table[1:, 1:], axis=1, out=table[1:, 1:])
+        inner[...] = ch
+        inner.cumsum(axis=0, out=inner)
+        table.cumsum(axis=1, out=table)
         flat = table.ravel()
-        out.append(flat[i11] - flat[i01] - flat[i10] + flat[i00])
+        out.append((np.take(flat, i11) - np.take(flat, i01) - np.take(flat, i10)
+                    + np.take(flat, i00)).reshape(h, w))
     return out, area
 
 
