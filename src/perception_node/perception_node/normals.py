@@ -85,19 +85,30 @@ def normals_from_moments(count, mean, second, points, viewpoint) -> NormalField:
     -------
     NormalField
     """
-    a00, a01, a02, a11, a12, a22 = second
+    shape = np.shape(second[0])
+    trace_all = second[0] + second[3] + second[5]
+    with np.errstate(invalid='ignore'):
+        good = (np.asarray(count) >= 3) & (trace_all > 0.0) & finite_rows(points)
+    normals = np.full(shape + (3,), np.nan)
+    curvature = np.full(shape, np.nan)
+    if not np.any(good):
+        return NormalField(normals, curvature)
+    # Only the defined neighbourhoods: NaN entries would all take the slow
+    # degenerate branch of the eigenvector solver.
+    a00, a01, a02, a11, a12, a22 = (np.asarray(c)[good] for c in second)
     # Smith's closed form needs only the six entries; build no (n, 3, 3) stack.
     lam_min = eigenvalue_components(a00, a01, a02, a11, a12, a22)[2]
     trace = a00 + a11 + a22
-    with np.errstate(invalid='ignore', divide='ignore'):
-        curvature = np.maximum(lam_min, 0.0) / trace
+    curv = np.maximum(lam_min, 0.0) / trace
     nx, ny, nz = eigenvector_components(a00, a01, a02, a11, a12, a22, lam_min)
-    vx, vy, vz = (viewpoint[i] - points[..., i] for i in range(3))
-    flip = np.where(nx * vx + ny * vy + nz * vz < 0.0, -1.0, 1.0)
-    normals = np.stack([nx * flip, ny * flip, nz * flip], axis=-1)
-    bad = ~(count >= 3) | ~(trace > 0.0) | ~np.isfinite(curvature) | ~finite_rows(points)
+    p = points[good]
+    facing = nx * (viewpoint[0] - p[:, 0]) + ny * (viewpoint[1] - p[:, 1]) \
+        + nz * (viewpoint[2] - p[:, 2])
+    flip = np.where(facing < 0.0, -1.0, 1.0)
+    normals[good] = np.stack([nx * flip, ny * flip, nz * flip], axis=-1)
+    curvature[good] = curv
+    bad = ~np.isfinite(curvature)
     normals[bad] = np.nan
-    curvature[bad] = np.nan
     return NormalField(normals, curvature)
 
 
