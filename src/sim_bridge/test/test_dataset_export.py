@@ -59,3 +59,18 @@ def test_command_line_rejects_bad_arguments(tmp_path, capsys):
     assert 'seeds' in capsys.readouterr().err
     with pytest.raises(ValueError, match='garage'):
         export(tmp_path, ['garage'], [0], [0])
+
+
+def test_export_is_deterministic_by_seed(tmp_path):
+    kwargs = dict(width=64, height=48, voxel_m=0.05, n_turn=2, corners=False)
+    export(tmp_path / 'a', ['bedroom'], [2], [1], noise_seed=3, **kwargs)
+    export(tmp_path / 'b', ['bedroom'], [2], [1], noise_seed=3, **kwargs)
+    export(tmp_path / 'c', ['bedroom'], [2], [1], noise_seed=4, **kwargs)
+    name = 'clouds/bedroom_seed2_arr1.npz'
+    a, b, c = (load_cloud(tmp_path / d / name) for d in 'abc')
+    for key in ('points', 'rgb', 'labels', 'instances'):
+        np.testing.assert_array_equal(a[key], b[key])
+    assert (tmp_path / 'a/scenes/bedroom_seed2_arr1.json').read_text() == \
+        (tmp_path / 'b/scenes/bedroom_seed2_arr1.json').read_text()
+    same_shape = a['points'].shape == c['points'].shape
+    assert not same_shape or not np.array_equal(a['points'], c['points'])

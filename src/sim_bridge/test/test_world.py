@@ -186,3 +186,14 @@ def test_colours_vary_by_appearance_seed_and_are_deterministic():
     a, b, c = rgb(1), rgb(1), rgb(5)
     np.testing.assert_array_equal(a, b)
     assert np.abs(a.astype(int) - c.astype(int)).mean() > 2
+
+
+def test_free_spot_fails_clearly_when_the_room_is_full():
+    from sim_bridge.views import free_spot
+    scene = _desk_scene()
+    # At desk height the desk (plus 15 cm) is not free; above it, it is.
+    with pytest.raises(CameraPoseError, match='no free camera position'):
+        free_spot(scene, (2.5, 1.5), height=0.7, max_radius=0.1)
+    spot = free_spot(scene, (2.5, 1.5), height=0.7)
+    assert abs(spot[0] - 2.5) > 0.35 + 0.15 - 1e-9 or abs(spot[1] - 1.5) > 0.6 + 0.15 - 1e-9
+    check_camera_pose(scene, look_at((spot[0], spot[1], 0.7), (1.0, 1.0, 0.3)))
