@@ -1,10 +1,15 @@
 import os
+import sys
+from pathlib import Path
 
 # Small matrices: BLAS threads only fight over the 2 shared cores (measured 50x slower under load).
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
-import pytest
+# the synthetic-data helpers beside the tests
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+import pytest  # noqa: E402
 
 from anticipation_node.data_paths import default_data_dir
 

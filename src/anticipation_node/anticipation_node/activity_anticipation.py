@@ -1,0 +1,317 @@
+"""Anticipating the next sub-activities and affordances by sampling futures (Sec. 6.2.4).
+
+Given the observed segments of a video, the CRF's filtered belief over the current state and
+its transitions propose the likely next states; for each, future object and human box
+trajectories are *sampled* from training segments of that state (their motion, applied to where
+the human and the object are now), the sampled segment's features are computed, and its most
+likely labels are inferred by maximising the conditional likelihood (Eq. 6.7) given the sampled
+observations. Futures are rolled out segment by segment (a beam of the most likely ones) until
+they cover the horizon; their normalised scores are the distribution over futures, from which
+frame-level label distributions (top-1 and top-3) follow.
+
+The variants of Table 6.1 differ in how a sampled future is scored and timed:
+
+======================  ===================================================================
+``"atcrf-kgs"``          CRF only; every future segment has the fixed median duration (a
+                         fixed temporal structure)
+``"atcrf"``              CRF only; segment durations are sampled with the trajectories
+``"highdim"``            + Gaussian on the distance of the sampled human node ``h`` to its
+                         nearest training ``h*`` and a Gaussian transition ``h_{t-1} -> h_t``
+``"ppca"``               + Eq. 6.4 likelihood and latent transition (Eq. 6.6) under PPCA
+``"gplvm"``              + Eq. 6.4 likelihood and latent transition under the GPLVM (GP-LCRF)
+``"chance"``             labels drawn uniformly at random
+======================  ===================================================================
+
+The weight of the human terms is chosen on the training videos (templates from the same video
+excluded), never on test data.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.special import logsumexp
+
+from .cad120 import AFFORDANCES, FRAME_RATE_HZ, SUB_ACTIVITIES
+from .cad_features import human_configuration, segment_features
+from .gplvm import GPLVM
+from .ppca import PPCA
+from .temporal_crf import TemporalCRF
+
+__all__ = ["VARIANTS", "Future", "ActivityAnticipator", "frame_label_distribution"]
+
+VARIANTS = ("chance", "atcrf-kgs", "atcrf", "highdim", "ppca", "gplvm")
+_WEIGHTS = (0.0, 0.01, 0.03, 0.1, 0.3, 1.0)
+
+
+@dataclass(frozen=True)
+class Future:
+    """One anticipated future: consecutive segments after the observation.
+
+    Attributes
+    ----------
+    probability : float
+    sub_activities, affordances : tuple of int
+    durations_s : tuple of float, seconds
+    hand_boxes : (k, 4) float, anticipated human box at the end of each future segment
+    """
+
+    probability: float
+    sub_activities: tuple
+    affordances: tuple
+    durations_s: tuple
+    human_boxes: np.ndarray
+
+
+def _observed(segments):
+    phi = np.stack([segment_features(s.human_boxes, s.object_boxes, s.duration_s)
+                    for s in segments])
+    return phi
+
+
+class ActivityAnticipator:
+    """GP-LCRF anticipation of sub-activities and object affordances (and its baselines).
+
+    Parameters
+    ----------
+    variant : one of ``VARIANTS``
+    n_components : int
+        Latent dimension (PPCA / GPLVM).
+    n_beams : int
+        Futures kept while rolling out.
+    n_states : int
+        Next states proposed per future and step.
+    n_samples : int
+        Trajectory samples per proposed state.
+    latent_weight : float or None
+        Weight of the human terms; ``None`` chooses it on the training videos.
+    n_active, max_iter : int
+        GPLVM active set and L-BFGS iterations.
+    crf_C, crf_epochs : float, int
+        Structured SVM regularisation and epochs.
+    n_calibration : int
+        Training observation points used to choose ``latent_weight``.
+    random_state : int or None
+    """
+
+    def __init__(self, variant="gplvm", n_components=2, n_beams=10, n_states=5, n_samples=2,
+                 latent_weight=None, n_active=300, max_iter=200, crf_C=10.0, crf_epochs=40,
+                 n_calibration=150, random_state=None):
+        self.variant = variant
+        self.n_components = n_components
+        self.n_beams = n_beams
+        self.n_states = n_states
+        self.n_samples = n_samples
+        self.latent_weight = latent_weight
+        self.n_active = n_active
+        self.max_iter = max_iter
+        self.crf_C = crf_C
+        self.crf_epochs = crf_epochs
+        self.n_calibration = n_calibration
+        self.random_state = random_state
+
+    # ------------------------------------------------------------------ learning
+    def fit(self, videos):
+        """Learn from training ``cad120.Video`` objects; returns self."""
+        if self.variant not in VARIANTS:
+            raise ValueError(f"variant: expected one of {VARIANTS}, got {self.variant!r}")
+        if not videos:
+            raise ValueError("videos: expected at least one training video")
+        rng = np.random.default_rng(self.random_state)
+        self.rng_seed_ = int(rng.integers(2**31))
+        if self.variant == "chance":
+            return self
+        seqs, tmpl = [], []
+        for vi, v in enumerate(videos):
+            phi = _observed(v.segments)
+            seqs.append((phi, np.array([s.sub_activity for s in v.segments]),
+                         np.array([s.affordance for s in v.segments])))
+            for si, s in enumerate(v.segments):
+                tmpl.append((vi, si, s.sub_activity, s.affordance))
+        self.crf_ = TemporalCRF(n_sub_activities=len(SUB_ACTIVITIES),
+                                n_affordances=len(AFFORDANCES), C=self.crf_C,
+                                n_epochs=self.crf_epochs,
+                                random_state=int(rng.integers(2**31))).fit(seqs)
+        self.videos_ = list(videos)
+        self.templates_ = np.asarray(tmpl, dtype=np.int64)
+        state_index = {tuple(p): i for i, p in enumerate(self.crf_.states_.tolist())}
+        self.template_state_ = np.array([state_index[(a, o)] for _, _, a, o in tmpl])
+        self.template_h_ = np.stack([human_configuration(videos[vi].segments[si].human_boxes)
+                                     for vi, si, _, _ in tmpl])
+        self.median_duration_s_ = float(np.median([videos[vi].segments[si].duration_s
+                                                   for vi, si, _, _ in tmpl]))
+        # previous-segment configurations for the transition variance
+        prev = [(k - 1, k) for k in range(1, len(tmpl)) if tmpl[k][0] == tmpl[k - 1][0]]
+        H = self.template_h_
+        if self.variant == "gplvm":
+            self.latent_model_ = GPLVM(n_components=self.n_components, n_active=self.n_active,
+                                       max_iter=self.max_iter,
+                                       random_state=int(rng.integers(2**31))).fit(H)
+        elif self.variant == "ppca":
+            self.latent_model_ = PPCA(n_components=self.n_components).fit(H)
+        else:
+            self.latent_model_ = None
+        if self.latent_model_ is not None:
+            X = self.latent_model_.transform(H)
+            self.transition_var_ = float(np.mean([np.sum((X[j] - X[i]) ** 2) for i, j in prev]))
+        else:
+            self.transition_var_ = float(np.mean([np.sum((H[j] - H[i]) ** 2) for i, j in prev]))
+        if self.variant == "highdim":
+            d = np.sum((H[:, None] - H[None]) ** 2, axis=2)
+            np.fill_diagonal(d, np.inf)
+            self.nn_var_ = float(np.mean(d.min(axis=1)))
+        if self.variant in ("highdim", "ppca", "gplvm") and self.latent_weight is None:
+            self.latent_weight_ = self._calibrate(rng)
+        else:
+            self.latent_weight_ = float(self.latent_weight or 0.0)
+        return self
+
+    def _calibrate(self, rng):
+        pts = [(vi, t) for vi, v in enumerate(self.videos_) for t in range(1, len(v.segments))]
+        pick = rng.choice(len(pts), size=min(self.n_calibration, len(pts)), replace=False)
+        best_w, best = 0.0, -np.inf
+        for w in _WEIGHTS:
+            acc = []
+            for j in pick:
+                vi, t = pts[j]
+                v = self.videos_[vi]
+                fut = self._rollout(v.segments[:t], horizon_s=1e-3, weight=w,
+                                    rng=np.random.default_rng(int(j)), exclude_video=vi)
+                p_a = np.zeros(len(SUB_ACTIVITIES))
+                p_o = np.zeros(len(AFFORDANCES))
+                for f in fut:
+                    p_a[f.sub_activities[0]] += f.probability
+                    p_o[f.affordances[0]] += f.probability
+                acc.append(0.5 * ((np.argmax(p_a) == v.segments[t].sub_activity)
+                                  + (np.argmax(p_o) == v.segments[t].affordance)))
+            if np.mean(acc) > best + 1e-9:
+                best_w, best = w, float(np.mean(acc))
+        return best_w
+
+    # ------------------------------------------------------------------ human terms
+    def _human_score(self, h, h_prev):
+        """Log of the human potentials of one sampled segment (Eq. 6.3, 6.4, 6.6)."""
+        if self.variant in ("atcrf", "atcrf-kgs"):
+            return 0.0
+        if self.variant == "highdim":
+            d = np.min(np.sum((self.template_h_ - h) ** 2, axis=1))
+            return float(-d / (2 * self.nn_var_)
+                         - np.sum((h - h_prev) ** 2) / (2 * self.transition_var_))
+        m = self.latent_model_
+        X = m.transform(np.vstack([h, h_prev]))
+        L = m.log_likelihood(X[:1], h[None])[0]
+        return float(L - np.sum((X[0] - X[1]) ** 2) / (2 * self.transition_var_))
+
+    # ------------------------------------------------------------------ anticipation
+    def _rollout(self, observed, horizon_s, weight, rng, exclude_video=None):
+        crf = self.crf_
+        phi = _observed(observed)
+        last = observed[-1]
+        h0 = human_configuration(last.human_boxes)
+        beams = [(0.0, crf.forward(phi), last.human_boxes[-1], last.object_boxes[-1], h0, 0.0,
+                  (), (), (), (), phi[-1])]
+        done = []
+        allowed = np.ones(len(self.templates_), dtype=bool)
+        if exclude_video is not None:
+            allowed &= self.templates_[:, 0] != exclude_video
+        while beams:
+            expanded = []
+            for lp, belief, hb_end, ob_end, h_prev, elapsed, A, O, Dur, HB, phi_last in beams:
+                prior = crf.next_state_prior(belief, phi_last)
+                log_q = prior - logsumexp(prior)          # proposal over next states
+                for s in np.argsort(-prior)[: self.n_states]:
+                    cand = np.flatnonzero((self.template_state_ == s) & allowed)
+                    if len(cand) == 0:
+                        continue
+                    for k in rng.choice(cand, size=min(self.n_samples, len(cand)), replace=False):
+                        vi, si = self.templates_[k, :2]
+                        seg = self.videos_[vi].segments[si]
+                        hb, ob = seg.human_boxes, seg.object_boxes
+                        if self.variant == "atcrf-kgs":
+                            n = max(2, int(round(self.median_duration_s_ * FRAME_RATE_HZ)))
+                            idx = np.linspace(0, len(hb) - 1, n).round().astype(int)
+                            hb, ob = hb[idx], ob[idx]
+                        dur = len(hb) / FRAME_RATE_HZ
+                        hb = np.clip(hb_end + (hb - hb[0]), 0.0, 1.0)
+                        ob = np.clip(ob_end + (ob - ob[0]), 0.0, 1.0)
+                        f = segment_features(hb, ob, dur)
+                        post = prior + crf.state_scores(f[None])[0]
+                        best = int(np.argmax(post))
+                        h = human_configuration(hb)
+                        # proposal probability of the state times the CRF's conditional
+                        # probability of the inferred labels given the sampled observations
+                        score = log_q[s] + post[best] - logsumexp(post)
+                        if weight:
+                            score += weight * self._human_score(h, h_prev)
+                        a, o = crf.states_[best]
+                        expanded.append((lp + score, post - logsumexp(post), hb[-1], ob[-1], h,
+                                         elapsed + dur, A + (int(a),), O + (int(o),),
+                                         Dur + (dur,), HB + (hb[-1],), f))
+            expanded.sort(key=lambda b: -b[0])
+            beams = []
+            for b in expanded[: self.n_beams]:
+                (done if b[5] >= horizon_s else beams).append(b)
+            if len(done) >= self.n_beams:
+                break
+        done.sort(key=lambda b: -b[0])
+        done = done[: self.n_beams]
+        if not done:
+            return []
+        p = np.exp(np.array([b[0] for b in done]) - logsumexp([b[0] for b in done]))
+        return [Future(probability=float(pi), sub_activities=b[6], affordances=b[7],
+                       durations_s=b[8], human_boxes=np.asarray(b[9]))
+                for pi, b in zip(p, done)]
+
+    def anticipate(self, observed_segments, horizon_s=3.0, random_state=None):
+        """Distribution over futures after the observed segments.
+
+        Parameters
+        ----------
+        observed_segments : sequence of cad120.Segment (at least one)
+        horizon_s : float, seconds (> 0)
+        random_state : int or None
+            Seed of the trajectory sampling.
+
+        Returns
+        -------
+        list of Future, most probable first; probabilities sum to 1.
+        """
+        if not hasattr(self, "rng_seed_"):
+            raise RuntimeError("ActivityAnticipator: call fit first")
+        if len(observed_segments) == 0:
+            raise ValueError("observed_segments: expected at least one observed segment")
+        if not horizon_s > 0:
+            raise ValueError(f"horizon_s: expected > 0 seconds, got {horizon_s}")
+        rng = np.random.default_rng(random_state)
+        if self.variant == "chance":
+            n = int(np.ceil(horizon_s / 1.0))
+            return [Future(probability=1.0,
+                           sub_activities=tuple(int(x) for x in rng.integers(len(SUB_ACTIVITIES), size=n)),
+                           affordances=tuple(int(x) for x in rng.integers(len(AFFORDANCES), size=n)),
+                           durations_s=(1.0,) * n, human_boxes=np.zeros((n, 4)))]
+        return self._rollout(observed_segments, horizon_s, self.latent_weight_, rng)
+
+
+def frame_label_distribution(futures, times_s, n_sub=len(SUB_ACTIVITIES),
+                             n_aff=len(AFFORDANCES)) -> tuple:
+    """Per-frame label distributions implied by the futures.
+
+    Parameters
+    ----------
+    futures : list of Future
+    times_s : (m,) float, seconds after the observation
+
+    Returns
+    -------
+    p_sub : (m, n_sub) float, rows sum to 1
+    p_aff : (m, n_aff) float, rows sum to 1
+    """
+    times_s = np.asarray(times_s, dtype=np.float64)
+    p_sub = np.zeros((len(times_s), n_sub))
+    p_aff = np.zeros((len(times_s), n_aff))
+    for f in futures:
+        ends = np.cumsum(f.durations_s)
+        k = np.minimum(np.searchsorted(ends, times_s, side="left"), len(ends) - 1)
+        p_sub[np.arange(len(times_s)), np.asarray(f.sub_activities)[k]] += f.probability
+        p_aff[np.arange(len(times_s)), np.asarray(f.affordances)[k]] += f.probability
+    return p_sub / p_sub.sum(1, keepdims=True), p_aff / p_aff.sum(1, keepdims=True)

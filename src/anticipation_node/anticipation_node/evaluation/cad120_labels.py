@@ -1,0 +1,138 @@
+"""CAD-120 anticipation of sub-activity and affordance labels (Table 6.1, Fig. 6.3 b, c).
+
+Protocol. 4-fold leave-one-subject-out cross-validation over the 112 videos with 2-D boxes
+(subjects 1, 3, 4, 5). In every test video, after each segment t (all of segments 1..t
+observed, none of what follows), the model anticipates one distribution over futures reaching
+10 s ahead; for a horizon of d seconds, every frame in (end of t, end of t + d] that exists
+in the video is scored against its true label: micro P/R@1 (top-1 accuracy), macro F1@1 and
+Pre@3 (true label among the three most probable). Frames are pooled within a fold; the table
+gives the mean over folds ± its standard error. The same video order and sampling seeds are used
+for every model. Nothing is tuned on the test subject: the latent-term weight is chosen on the
+training videos.
+
+Run ``python -m anticipation_node.evaluation.cad120_labels --help``.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+
+from ..activity_anticipation import ActivityAnticipator, frame_label_distribution
+from ..cad120 import FRAME_RATE_HZ, load_cad120_boxes
+from ..data_paths import default_data_dir
+from ..metrics import labeling_metrics
+
+MODELS = {"Chance": dict(variant="chance"),
+          "ATCRF-KGS-like": dict(variant="atcrf-kgs"),
+          "ATCRF-like": dict(variant="atcrf"),
+          "HighDim-LCRF": dict(variant="highdim"),
+          "PPCA-LCRF": dict(variant="ppca"),
+          "GP-LCRF": dict(variant="gplvm")}
+HORIZONS = tuple(range(1, 11))
+
+
+def frame_labels(video, frames):
+    """True (sub-activity, affordance) of absolute frame numbers ``frames`` (-1 if unlabelled)."""
+    a = np.full(len(frames), -1)
+    o = np.full(len(frames), -1)
+    for s in video.segments:
+        sel = (frames >= s.start) & (frames <= s.end)
+        a[sel], o[sel] = s.sub_activity, s.affordance
+    return a, o
+
+
+def evaluate_fold(model, test_videos, seed, max_horizon=10.0, stride=1):
+    """Per-horizon arrays of true labels and anticipated distributions for one fold."""
+    out = {d: ([], [], [], []) for d in HORIZONS if d <= max_horizon}
+    n = 0
+    for v in test_videos:
+        last_frame = v.segments[-1].end
+        for t in range(1, len(v.segments), stride):
+            fut = model.anticipate(v.segments[:t], horizon_s=max_horizon,
+                                   random_state=seed * 1000003 + n)
+            n += 1
+            end = v.segments[t - 1].end
+            frames = np.arange(end + 1, min(end + int(max_horizon * FRAME_RATE_HZ),
+                                            last_frame) + 1)
+            if len(frames) == 0:
+                continue
+            ta, to = frame_labels(v, frames)
+            pa, po = frame_label_distribution(fut, (frames - end) / FRAME_RATE_HZ)
+            for d in out:
+                sel = ((frames - end) <= d * FRAME_RATE_HZ) & (ta >= 0)
+                out[d][0].append(ta[sel]); out[d][1].append(pa[sel])
+                out[d][2].append(to[sel]); out[d][3].append(po[sel])
+    res = {}
+    for d, (ta, pa, to, po) in out.items():
+        res[d] = {"sub": labeling_metrics(np.concatenate(ta), np.vstack(pa), random_state=seed),
+                  "aff": labeling_metrics(np.concatenate(to), np.vstack(po), random_state=seed)}
+    return res, n
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--data-dir", type=Path, default=default_data_dir())
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--models", nargs="+", default=list(MODELS), choices=list(MODELS))
+    ap.add_argument("--n-components", type=int, default=2)
+    ap.add_argument("--quick", action="store_true",
+                    help="two folds, every second observation point, 5 s horizon")
+    ap.add_argument("--out", type=Path, default=None, help="JSON file of all metrics")
+    args = ap.parse_args(argv)
+    videos = load_cad120_boxes(args.data_dir)
+    subjects = sorted({v.subject for v in videos})
+    folds = subjects[:2] if args.quick else subjects
+    max_h = 5.0 if args.quick else 10.0
+    results = {m: {} for m in args.models}
+    t0 = time.time()
+    for subj in folds:
+        train = [v for v in videos if v.subject != subj]
+        test = [v for v in videos if v.subject == subj]
+        for name in args.models:
+            t1 = time.time()
+            kw = dict(MODELS[name])
+            if kw["variant"] in ("ppca", "gplvm"):
+                kw["n_components"] = args.n_components
+            model = ActivityAnticipator(**kw, random_state=args.seed).fit(train)
+            res, n = evaluate_fold(model, test, args.seed, max_h, stride=2 if args.quick else 1)
+            results[name][subj] = res
+            w = getattr(model, "latent_weight_", None)
+            print(f"{subj} {name}: {n} anticipations, w={w}, {time.time() - t1:.0f}s",
+                  flush=True)
+    print(f"\nfolds {folds}, seed {args.seed}, {time.time() - t0:.0f}s")
+    keys = [("sub", "micro_pr1"), ("sub", "macro_f1"), ("sub", "pre3"),
+            ("aff", "micro_pr1"), ("aff", "macro_f1"), ("aff", "pre3")]
+
+    def cell(name, d, key):
+        v = [results[name][s][d][key[0]][key[1]] for s in folds]
+        return f"{np.mean(v):.1f} ± {np.std(v, ddof=1) / np.sqrt(len(v)) if len(v) > 1 else 0:.1f}"
+
+    d3 = 3
+    print(f"\nAnticipation {d3} s ahead (mean over folds ± s.e.)")
+    print("| model | sub P/R@1 | sub F1@1 | sub Pre@3 | aff P/R@1 | aff F1@1 | aff Pre@3 |")
+    print("|---|---|---|---|---|---|---|")
+    for name in args.models:
+        print(f"| {name} | " + " | ".join(cell(name, d3, k) for k in keys) + " |")
+    hs = [d for d in HORIZONS if d <= max_h]
+    for key, title in ((("sub", "pre3"), "sub-activity Pre@3"), (("aff", "pre3"), "affordance Pre@3"),
+                       (("sub", "micro_pr1"), "sub-activity P/R@1"),
+                       (("aff", "micro_pr1"), "affordance P/R@1")):
+        print(f"\n{title} by horizon (s)")
+        print("| model | " + " | ".join(f"{d}" for d in hs) + " |")
+        print("|---" * (len(hs) + 1) + "|")
+        for name in args.models:
+            print(f"| {name} | " + " | ".join(
+                f"{np.mean([results[name][s][d][key[0]][key[1]] for s in folds]):.1f}"
+                for d in hs) + " |")
+    if args.out:
+        args.out.write_text(json.dumps({"folds": folds, "seed": args.seed,
+                                        "results": results}, default=float))
+    return results
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,231 @@
+"""ATCRF-style temporal CRF over segments, learned max-margin (Eq. 6.2, 6.5, 6.7).
+
+Each temporal segment t carries a sub-activity node ``A_t`` and the affordance node ``O_t`` of
+the (one, in the 2-D box data) tracked object; the observations are the segment features
+``phi_t`` (human node H, object location node L and their relations, ``cad_features.py``). The
+log-potentials are linear in the weights:
+
+* ``psi(A_t, H_t)``:  ``W_A[a] . phi_t``;        ``psi(O_t, L_t)``: ``W_O[o] . phi_t``;
+* ``psi(A_t, O_t)``:  ``W_AO[a, o]``;
+* temporal (Eq. 6.5): ``T_A[a_{t-1}, a_t] + T_O[o_{t-1}, o_t]``.
+
+(With one object per video the object-object term of Eq. 6.2 is empty.) The joint state of a
+segment is the pair ``(a, o)``; only pairs seen in training are allowed. Learning is max-margin
+(structured SVM with the Hamming loss over the chain) by averaged stochastic subgradient descent
+with the Pegasos step size, the loss-augmented argmax computed by Viterbi. The thesis learns the
+same objective by the cutting-plane method [65]; the optimum is the same, the solver differs.
+``forward`` gives filtered beliefs over the state of the last observed segment, used by
+anticipation.
+
+Anticipatory transition. Learned for detection, the temporal weights stay near zero whenever the
+unary terms already separate the labels, so they say little about what comes *next*. The
+potential ``(A_{t+1}, O_{t+1}) | (A_t, O_t), phi_t`` used to propose the next state is
+therefore learned max-margin on its own task, predicting the state of segment t+1 from the true
+state and features of segment t (multiclass hinge, the same averaged subgradient solver):
+``score(s') = N[s, s'] + V[s'] . phi_t``.
+"""
+from __future__ import annotations
+
+import numpy as np
+from scipy.special import logsumexp
+
+__all__ = ["TemporalCRF"]
+
+
+class TemporalCRF:
+    """Chain CRF over (sub-activity, affordance) segment states.
+
+    Parameters
+    ----------
+    n_sub_activities, n_affordances : int
+    C : float
+        Inverse regularisation: ``lambda = 1 / (C * n_sequences)``.
+    n_epochs : int
+    random_state : int or None
+        Seed of the sequence order of stochastic descent.
+    """
+
+    def __init__(self, n_sub_activities=11, n_affordances=13, C=1.0, n_epochs=40,
+                 random_state=None):
+        self.n_sub_activities = n_sub_activities
+        self.n_affordances = n_affordances
+        self.C = C
+        self.n_epochs = n_epochs
+        self.random_state = random_state
+
+    # -------------------------------------------------------------- potentials
+    def _standardise(self, phi):
+        return (np.asarray(phi, dtype=np.float64) - self.feature_mean_) / self.feature_scale_
+
+    def unary(self, phi, W=None) -> np.ndarray:
+        """Log-potentials of every state for standardised features ``phi`` (n, F): (n, S)."""
+        WA, WO, WAO, _, _ = W if W is not None else self.weights_
+        a, o = self.states_[:, 0], self.states_[:, 1]
+        return (phi @ WA.T)[:, a] + (phi @ WO.T)[:, o] + WAO[a, o][None, :]
+
+    def pairwise(self, W=None) -> np.ndarray:
+        """Temporal log-potentials ``(S, S)``: row = previous state, column = next (Eq. 6.5)."""
+        _, _, _, TA, TO = W if W is not None else self.weights_
+        a, o = self.states_[:, 0], self.states_[:, 1]
+        return TA[a][:, a] + TO[o][:, o]
+
+    def _viterbi(self, U, P):
+        n, S = U.shape
+        score = U[0].copy()
+        back = np.zeros((n, S), dtype=np.int64)
+        for t in range(1, n):
+            cand = score[:, None] + P
+            back[t] = np.argmax(cand, axis=0)
+            score = cand[back[t], np.arange(S)] + U[t]
+        path = np.empty(n, dtype=np.int64)
+        path[-1] = int(np.argmax(score))
+        for t in range(n - 1, 0, -1):
+            path[t - 1] = back[t, path[t]]
+        return path
+
+    def _psi(self, phi, path):
+        """Joint feature map as weight-shaped arrays."""
+        a, o = self.states_[path, 0], self.states_[path, 1]
+        WA = np.zeros((self.n_sub_activities, phi.shape[1]))
+        WO = np.zeros((self.n_affordances, phi.shape[1]))
+        np.add.at(WA, a, phi)
+        np.add.at(WO, o, phi)
+        WAO = np.zeros((self.n_sub_activities, self.n_affordances))
+        np.add.at(WAO, (a, o), 1.0)
+        TA = np.zeros((self.n_sub_activities,) * 2)
+        TO = np.zeros((self.n_affordances,) * 2)
+        np.add.at(TA, (a[:-1], a[1:]), 1.0)
+        np.add.at(TO, (o[:-1], o[1:]), 1.0)
+        return [WA, WO, WAO, TA, TO]
+
+    # -------------------------------------------------------------- learning
+    def fit(self, sequences):
+        """Learn from labelled sequences.
+
+        Parameters
+        ----------
+        sequences : list of (phi, sub_activities, affordances)
+            ``phi`` (n, F) float segment features, labels (n,) int.
+
+        Returns
+        -------
+        self
+        """
+        if not sequences:
+            raise ValueError("sequences: expected at least one labelled sequence")
+        F = None
+        for phi, a, o in sequences:
+            phi = np.asarray(phi)
+            if phi.ndim != 2 or len(phi) != len(a) or len(a) != len(o) or len(a) == 0:
+                raise ValueError(f"sequences: expected (phi (n, F), a (n,), o (n,)), got shapes "
+                                 f"{phi.shape}, {np.shape(a)}, {np.shape(o)}")
+            if F is not None and phi.shape[1] != F:
+                raise ValueError("sequences: all phi must have the same number of features")
+            F = phi.shape[1]
+            if np.max(a) >= self.n_sub_activities or np.max(o) >= self.n_affordances \
+                    or np.min(a) < 0 or np.min(o) < 0:
+                raise ValueError("sequences: label index out of range")
+        rng = np.random.default_rng(self.random_state)
+        allphi = np.concatenate([np.asarray(p, float) for p, _, _ in sequences])
+        self.feature_mean_ = allphi.mean(axis=0)
+        sc = allphi.std(axis=0)
+        self.feature_scale_ = np.where(sc > 1e-12, sc, 1.0)
+        pairs = sorted({(int(x), int(y)) for _, a, o in sequences for x, y in zip(a, o)})
+        self.states_ = np.asarray(pairs, dtype=np.int64)
+        index = {p: i for i, p in enumerate(pairs)}
+        data = []
+        for phi, a, o in sequences:
+            data.append((self._standardise(phi), np.array([index[(int(x), int(y))]
+                                                           for x, y in zip(a, o)])))
+        n = len(data)
+        lam = 1.0 / (self.C * n)
+        W = [np.zeros((self.n_sub_activities, F)), np.zeros((self.n_affordances, F)),
+             np.zeros((self.n_sub_activities, self.n_affordances)),
+             np.zeros((self.n_sub_activities,) * 2), np.zeros((self.n_affordances,) * 2)]
+        avg = [np.zeros_like(w) for w in W]
+        sa, so = self.states_[:, 0], self.states_[:, 1]
+        step = 0
+        for _ in range(int(self.n_epochs)):
+            for i in rng.permutation(n):
+                step += 1
+                phi, y = data[i]
+                loss = 0.5 * ((sa[None, :] != sa[y][:, None]).astype(float)
+                              + (so[None, :] != so[y][:, None]).astype(float))
+                yhat = self._viterbi(self.unary(phi, W) + loss, self.pairwise(W))
+                eta = 1.0 / (lam * (step + 10 * n))
+                gt, gh = self._psi(phi, y), self._psi(phi, yhat)
+                for k in range(5):
+                    W[k] *= (1.0 - eta * lam)
+                    W[k] += eta * (gt[k] - gh[k]) / len(y)
+                    avg[k] += W[k]
+        self.weights_ = [a / step for a in avg]
+        self.n_features_in_ = F
+        self._fit_next(data, lam, rng)
+        return self
+
+    def _fit_next(self, data, lam, rng):
+        """Max-margin next-state model (multiclass hinge with Hamming-style margin)."""
+        S, F = len(self.states_), data[0][0].shape[1]
+        pairs = [(phi[t], y[t], y[t + 1]) for phi, y in data for t in range(len(y) - 1)]
+        N = np.zeros((S, S))
+        V = np.zeros((S, F))
+        aN, aV = np.zeros_like(N), np.zeros_like(V)
+        sa, so = self.states_[:, 0], self.states_[:, 1]
+        if not pairs:
+            self.next_weights_ = (N, V)
+            return
+        lam_n = lam * len(data) / len(pairs)
+        step = 0
+        for _ in range(int(self.n_epochs)):
+            for i in rng.permutation(len(pairs)):
+                step += 1
+                phi, s0, s1 = pairs[i]
+                loss = 0.5 * ((sa != sa[s1]).astype(float) + (so != so[s1]).astype(float))
+                score = N[s0] + V @ phi + loss
+                yhat = int(np.argmax(score))
+                eta = 1.0 / (lam_n * (step + 10 * len(pairs)))
+                N *= (1.0 - eta * lam_n)
+                V *= (1.0 - eta * lam_n)
+                if yhat != s1:
+                    N[s0, s1] += eta
+                    N[s0, yhat] -= eta
+                    V[s1] += eta * phi
+                    V[yhat] -= eta * phi
+                aN += N
+                aV += V
+        self.next_weights_ = (aN / step, aV / step)
+
+    # -------------------------------------------------------------- inference
+    def _check_phi(self, phi):
+        phi = np.asarray(phi, dtype=np.float64)
+        if phi.ndim != 2 or phi.shape[1] != self.n_features_in_:
+            raise ValueError(f"phi: expected (n, {self.n_features_in_}), got {phi.shape}")
+        return phi
+
+    def predict(self, phi) -> tuple:
+        """MAP labels ``(sub_activities (n,), affordances (n,))`` of observed segments."""
+        path = self._viterbi(self.unary(self._standardise(self._check_phi(phi))),
+                             self.pairwise())
+        return self.states_[path, 0], self.states_[path, 1]
+
+    def forward(self, phi) -> np.ndarray:
+        """Filtered log-belief over the state of the last segment, (S,), normalised."""
+        U = self.unary(self._standardise(self._check_phi(phi)))
+        P = self.pairwise()
+        alpha = U[0]
+        for t in range(1, len(U)):
+            alpha = logsumexp(alpha[:, None] + P, axis=0) + U[t]
+        return alpha - logsumexp(alpha)
+
+    def next_state_prior(self, log_belief, phi_last=None) -> np.ndarray:
+        """Log-weights of the next segment's state, (S,), from the belief over the current
+        state (S,) and, if given, the current segment's features ``phi_last`` (F,)."""
+        N, V = self.next_weights_
+        score = np.asarray(log_belief)[:, None] + N
+        if phi_last is not None:
+            score = score + (V @ self._standardise(phi_last))[None, :]
+        return logsumexp(score, axis=0)
+
+    def state_scores(self, phi_next) -> np.ndarray:
+        """Unary log-potentials of candidate next segments with features ``phi_next`` (n, F)."""
+        return self.unary(self._standardise(self._check_phi(phi_next)))

@@ -1,0 +1,126 @@
+import numpy as np
+import pytest
+
+from anticipation_node.activity_anticipation import (ActivityAnticipator, Future,
+                                                     frame_label_distribution)
+from anticipation_node.cad120 import Segment, Video
+from anticipation_node.cad_features import (D_CONFIG, N_FEATURES, human_configuration,
+                                            segment_features)
+from anticipation_node.metrics import labeling_metrics
+from anticipation_node.temporal_crf import TemporalCRF
+
+
+def _segment(rng, start, a, o, n=20, x0=0.0):
+    """A segment whose human box moves right for a=0, left for a=1, stays for a=2; the object
+    moves with the human when o=1 (movable) and stays when o=0."""
+    vx = {0: 0.01, 1: -0.01, 2: 0.0}[a]
+    t = np.arange(n)[:, None]
+    hb = np.array([0.3 + x0, 0.2, 0.5 + x0, 0.8]) + t * [vx, 0, vx, 0] \
+        + 0.002 * rng.standard_normal((n, 4))
+    ob = np.array([0.45 + x0, 0.5, 0.55 + x0, 0.6]) + (t * [vx, 0, vx, 0] if o == 1 else 0)
+    ob = ob + 0.002 * rng.standard_normal((n, 4))
+    return Segment(start=start, end=start + n - 1, sub_activity=a, affordance=o,
+                   human_boxes=np.clip(hb, 0, 1), object_boxes=np.clip(ob, 0, 1))
+
+
+def _video(rng, k):
+    # a scripted activity: 0 -> 1 -> 2 -> 0 -> 1 -> 2 ... with affordance tied to a
+    segs, start, x0 = [], 0, 0.0
+    for i in range(6):
+        a = (i + k) % 3
+        segs.append(_segment(rng, start, a, 1 if a < 2 else 0, x0=x0))
+        x0 = (segs[-1].human_boxes[-1, 0] + segs[-1].human_boxes[-1, 2]) / 2 - 0.4
+        start += 20
+    return Video(video_id=str(k), subject=f"S{k % 2}", high_level_activity=0, object_type="o",
+                 segments=tuple(segs))
+
+
+@pytest.fixture(scope="module")
+def videos():
+    rng = np.random.default_rng(0)
+    return [_video(rng, k) for k in range(12)]
+
+
+def test_features_shapes_and_checks(videos):
+    s = videos[0].segments[0]
+    f = segment_features(s.human_boxes, s.object_boxes, s.duration_s)
+    assert f.shape == (N_FEATURES,) and np.all(np.isfinite(f))
+    assert human_configuration(s.human_boxes).shape == (D_CONFIG,)
+    with pytest.raises(ValueError, match="human_boxes, object_boxes"):
+        segment_features(s.human_boxes, s.object_boxes[:3], 1.0)
+    with pytest.raises(ValueError, match="duration_s"):
+        segment_features(s.human_boxes, s.object_boxes, 0.0)
+
+
+def test_crf_learns_detection_and_transitions(videos):
+    from anticipation_node.activity_anticipation import _observed
+    seqs = [(_observed(v.segments), np.array([s.sub_activity for s in v.segments]),
+             np.array([s.affordance for s in v.segments])) for v in videos[:8]]
+    crf = TemporalCRF(C=10.0, n_epochs=30, random_state=0).fit(seqs)
+    acc = []
+    for v in videos[8:]:
+        a, o = crf.predict(_observed(v.segments))
+        acc.append(np.mean(a == [s.sub_activity for s in v.segments]))
+    assert np.mean(acc) > 0.9
+    belief = crf.forward(_observed(videos[9].segments[:2]))
+    assert np.isclose(np.exp(belief).sum(), 1.0)
+    # after sub-activity 1 the script continues with 2
+    nxt = crf.next_state_prior(belief, _observed(videos[9].segments[:2])[-1])
+    assert crf.states_[int(np.argmax(nxt)), 0] == (videos[9].segments[2].sub_activity)
+    with pytest.raises(ValueError, match="phi"):
+        crf.predict(np.zeros((3, 2)))
+    with pytest.raises(ValueError, match="sequences"):
+        TemporalCRF().fit([])
+
+
+@pytest.mark.parametrize("variant", ["atcrf-kgs", "atcrf", "highdim", "ppca", "gplvm"])
+def test_anticipation_distribution_and_accuracy(videos, variant):
+    m = ActivityAnticipator(variant=variant, n_components=2, n_active=40, max_iter=30,
+                            n_calibration=10, crf_epochs=20, random_state=0).fit(videos[:8])
+    hits = []
+    for v in videos[8:]:
+        fut = m.anticipate(v.segments[:3], horizon_s=1.5, random_state=0)
+        assert sum(f.probability for f in fut) == pytest.approx(1.0)
+        assert all(isinstance(f, Future) for f in fut)
+        pa, po = frame_label_distribution(fut, np.array([0.1, 0.5, 1.0]))
+        np.testing.assert_allclose(pa.sum(1), 1.0)
+        hits.append(np.argmax(pa[0]) == v.segments[3].sub_activity)
+    assert np.mean(hits) >= 0.75
+
+
+def test_anticipation_seeded_and_bad_input(videos):
+    m = ActivityAnticipator(variant="atcrf", crf_epochs=10, random_state=0).fit(videos[:6])
+    a = m.anticipate(videos[7].segments[:2], 2.0, random_state=3)
+    b = m.anticipate(videos[7].segments[:2], 2.0, random_state=3)
+    assert [f.sub_activities for f in a] == [f.sub_activities for f in b]
+    with pytest.raises(ValueError, match="observed_segments"):
+        m.anticipate([], 1.0)
+    with pytest.raises(ValueError, match="horizon_s"):
+        m.anticipate(videos[7].segments[:2], 0.0)
+    with pytest.raises(ValueError, match="variant"):
+        ActivityAnticipator(variant="rnn").fit(videos)
+    with pytest.raises(RuntimeError, match="fit"):
+        ActivityAnticipator().anticipate(videos[0].segments, 1.0)
+
+
+def test_chance_is_near_uniform(videos):
+    m = ActivityAnticipator(variant="chance", random_state=0).fit(videos)
+    true, prob = [], []
+    for k in range(400):
+        fut = m.anticipate(videos[0].segments[:1], 1.0, random_state=k)
+        pa, _ = frame_label_distribution(fut, np.array([0.5]))
+        true.append(k % 11)
+        prob.append(pa[0])
+    met = labeling_metrics(np.array(true), np.array(prob))
+    assert 3 < met["micro_pr1"] < 17 and 17 < met["pre3"] < 40
+
+
+def test_metrics():
+    true = np.array([0, 1, 2, 2])
+    prob = np.array([[0.9, 0.1, 0, 0], [0.2, 0.7, 0.1, 0], [0.5, 0.4, 0.1, 0], [0, 0, 1.0, 0]])
+    m = labeling_metrics(true, prob)
+    assert m["micro_pr1"] == 75.0 and m["pre3"] == 100.0
+    # F1: class0 tp1 fp1 -> 2/3, class1 1, class2 tp1 fn1 -> 2/3
+    assert m["macro_f1"] == pytest.approx(100 * (2 / 3 + 1 + 2 / 3) / 3)
+    with pytest.raises(ValueError, match="true, prob"):
+        labeling_metrics(true, prob[:2])
