@@ -338,8 +338,26 @@ class GPLVM:
     def to_npz_dict(self) -> dict:
         """Learned state as plain arrays (for ``np.savez``; no pickles)."""
         self._check_fitted()
+        if self.back_constraint != "kbr":
+            raise RuntimeError("to_npz_dict: only back-constrained models are saved")
         return {"mean": self.mean_, "latent": self.latent_, "Y": self.Y_,
                 "kernel": np.array([self.alpha_, self.beta_, self.gamma_]),
-                "bc_params": (self.bc_params_ if self.bc_params_ is not None
-                              else np.zeros((0, self.n_components))),
-                "bc_width": np.array(self.bc_width_ if self.bc_width_ else 0.0)}
+                "bc_params": self.bc_params_, "bc_width": np.array(self.bc_width_)}
+
+    @classmethod
+    def from_npz_dict(cls, d) -> "GPLVM":
+        """Rebuild a fitted back-constrained model from ``to_npz_dict`` arrays."""
+        m = cls(n_components=int(np.asarray(d["latent"]).shape[1]), back_constraint="kbr")
+        m.mean_ = np.asarray(d["mean"], float)
+        m.latent_ = np.asarray(d["latent"], float)
+        m.Y_ = np.asarray(d["Y"], float)
+        m.H_active_ = m.Y_ + m.mean_
+        m.alpha_, m.beta_, m.gamma_ = (float(v) for v in np.asarray(d["kernel"]))
+        m.bc_params_ = np.asarray(d["bc_params"], float)
+        m.bc_width_ = float(np.asarray(d["bc_width"]))
+        m.n_features_in_ = m.Y_.shape[1]
+        K = m.alpha_ * rbf(m.latent_, m.latent_, m.gamma_)[0] + (1.0 / m.beta_ + _JITTER) * np.eye(
+            len(m.latent_))
+        m._chol = cho_factor(K, lower=True)
+        m.KiY_ = cho_solve(m._chol, m.Y_)
+        return m

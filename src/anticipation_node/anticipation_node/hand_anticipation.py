@@ -62,6 +62,9 @@ class HandFuture:
     key_times : (K,) float, seconds
     key_poses : (K, 42) float, metres, torso-relative anticipated configurations
     key_roots : (K, 3) float, metres, anticipated torso positions
+    action_now, action_next : int
+        Action label (UTKinect ``ACTIONS`` index, -1 unlabelled) of the sampled training motion
+        where it starts and half-way through its future.
     """
 
     probability: float
@@ -70,6 +73,8 @@ class HandFuture:
     key_times: np.ndarray
     key_poses: np.ndarray
     key_roots: np.ndarray
+    action_now: int = -1
+    action_next: int = -1
 
 
 def _check_history(poses, roots, n_hist):
@@ -289,7 +294,7 @@ class HandTrajectoryAnticipator:
             hand = np.stack([np.interp(t_all, tt, hk[:, c]) for c in range(3)], axis=1)
             parts = self._human_score(key_poses, h_now, poses[-1 - nh], w)
             futures.append({"hand": hand, "key_poses": key_poses, "key_roots": key_roots,
-                            "human_parts": parts})
+                            "human_parts": parts, "labels": lib.labels_[w]})
             human.append(sum(parts))
             prior.append(logp[j])
         return {"futures": futures, "human": np.asarray(human), "prior": np.asarray(prior),
@@ -328,8 +333,42 @@ class HandTrajectoryAnticipator:
         return [HandFuture(probability=float(pi), times=comp["times"],
                            hand=comp["futures"][i]["hand"], key_times=comp["key_times"],
                            key_poses=comp["futures"][i]["key_poses"],
-                           key_roots=comp["futures"][i]["key_roots"])
+                           key_roots=comp["futures"][i]["key_roots"],
+                           action_now=int(comp["futures"][i]["labels"][0]),
+                           action_next=int(comp["futures"][i]["labels"][1]))
                 for pi, i in zip(p, order)]
+
+    # ------------------------------------------------------------------ persistence
+    _HYPER = ("n_components", "n_candidates", "keyframe_s", "history_s", "horizon_s", "lam",
+              "n_active", "max_iter", "pose_iter", "n_train_poses", "n_calibration")
+
+    def save(self, path):
+        """Write the fitted GP-LCRF hand model to an ``.npz`` file (no pickles)."""
+        if self.human_model != "gplvm" or not hasattr(self, "library_"):
+            raise RuntimeError("save: only a fitted human_model='gplvm' anticipator is saved")
+        d = {"hyper": np.array([float(getattr(self, k)) for k in self._HYPER]),
+             "scalars": np.array([self.match_scale_, self.transition_var_, self.model_weight_]),
+             "lib_state": self.lib_state_, "lib_prev_state": self.lib_prev_state_}
+        d.update({"gplvm_" + k: v for k, v in self.pose_model_.to_npz_dict().items()})
+        d.update(self.library_.to_npz_dict())
+        np.savez_compressed(path, **d)
+
+    @classmethod
+    def load(cls, path) -> "HandTrajectoryAnticipator":
+        """Read a model written by ``save``."""
+        with np.load(path, allow_pickle=False) as z:
+            d = {k: z[k] for k in z.files}
+        hyper = dict(zip(cls._HYPER, d["hyper"].tolist()))
+        for k in ("n_components", "n_candidates", "n_active", "max_iter", "pose_iter",
+                  "n_train_poses", "n_calibration"):
+            hyper[k] = int(hyper[k])
+        m = cls(human_model="gplvm", **hyper)
+        m.match_scale_, m.transition_var_, m.model_weight_ = (float(v) for v in d["scalars"])
+        m.lib_state_, m.lib_prev_state_ = d["lib_state"], d["lib_prev_state"]
+        m.pose_model_ = GPLVM.from_npz_dict({k[6:]: v for k, v in d.items()
+                                             if k.startswith("gplvm_")})
+        m.library_ = MotionLibrary.from_npz_dict(d)
+        return m
 
 
 class NearestNeighbourFuture:

@@ -95,7 +95,7 @@ class MotionLibrary:
         """Index the windows of a list of ``UniformSequence``; returns self."""
         nh = int(round(self.history_s * RATE_HZ))
         nf = int(round(self.horizon_s * RATE_HZ))
-        desc, fut_hand, fut_root, pose, group, vel = [], [], [], [], [], []
+        desc, fut_hand, fut_root, pose, group, vel, lab = [], [], [], [], [], [], []
         for s in sequences:
             for i in range(nh, len(s.times) - nf, self.stride):
                 desc.append(history_descriptor(s.poses[: i + 1], nh))
@@ -104,6 +104,7 @@ class MotionLibrary:
                 pose.append(s.poses[i])
                 vel.append(s.poses[i] - s.poses[i - nh])
                 group.append(s.group)
+                lab.append((s.labels[i], s.labels[min(i + nf // 2, len(s.labels) - 1)]))
         if not desc:
             raise ValueError("sequences: no sequence is longer than history_s + horizon_s")
         self.n_hist_, self.n_future_ = nh, nf
@@ -113,7 +114,28 @@ class MotionLibrary:
         self.poses_ = np.asarray(pose)                 # (W, 42)
         self.pose_velocity_ = np.asarray(vel)          # (W, 42), per history_s
         self.groups_ = np.asarray(group)
+        self.labels_ = np.asarray(lab, dtype=np.int64)  # (W, 2): action now, action mid-future
         return self
+
+    _ARRAYS = ("descriptors_", "future_hand_", "future_root_", "poses_", "pose_velocity_",
+               "groups_", "labels_")
+
+    def to_npz_dict(self, prefix="library_") -> dict:
+        """Arrays of the fitted library (no pickles)."""
+        d = {prefix + k.rstrip("_"): getattr(self, k) for k in self._ARRAYS}
+        d[prefix + "sizes"] = np.array([self.n_hist_, self.n_future_])
+        d[prefix + "params"] = np.array([self.history_s, self.horizon_s, self.stride])
+        return d
+
+    @classmethod
+    def from_npz_dict(cls, d, prefix="library_") -> "MotionLibrary":
+        """Rebuild from ``to_npz_dict`` arrays."""
+        hs, hz, st = np.asarray(d[prefix + "params"], float)
+        lib = cls(history_s=float(hs), horizon_s=float(hz), stride=int(st))
+        for k in cls._ARRAYS:
+            setattr(lib, k, np.asarray(d[prefix + k.rstrip("_")]))
+        lib.n_hist_, lib.n_future_ = (int(v) for v in np.asarray(d[prefix + "sizes"]))
+        return lib
 
     def distances(self, descriptor, exclude_group=None) -> np.ndarray:
         """Euclidean distance of a history descriptor to every window (inf for excluded)."""

@@ -91,3 +91,17 @@ def test_softmax():
     np.testing.assert_allclose(softmax([-np.inf, -np.inf]), [0.5, 0.5])
     with pytest.raises(ValueError, match="scores"):
         softmax([])
+
+
+def test_save_load_round_trip(train, tmp_path):
+    a = _fit(train, "gplvm", model_weight=0.01)
+    path = tmp_path / "model.npz"
+    a.save(path)
+    b = HandTrajectoryAnticipator.load(path)
+    test = uniform(seconds=8.0, group=9, phase=1.0, seed=3)
+    fa = a.anticipate(test.poses[:40], test.roots[:40], 1.0, random_state=2)
+    fb = b.anticipate(test.poses[:40], test.roots[:40], 1.0, random_state=2)
+    np.testing.assert_allclose(fa[0].hand, fb[0].hand, atol=1e-9)
+    assert fa[0].action_now == 0
+    with pytest.raises(RuntimeError, match="save"):
+        _fit(train, "none").save(path)

@@ -1,0 +1,137 @@
+"""A person's recent skeleton frames, cleaned for anticipation (bad input handled here).
+
+Frames arrive from a tracker with lost joints (NaN or zero confidence) and, over a network,
+sometimes late. ``SkeletonHistory`` keeps the last ``max_history_s`` seconds:
+
+* a frame older than (or as old as) the newest accepted one is rejected (``"out_of_order"``);
+* a frame that lost the torso or a joint of the right arm (the anticipated hand) is rejected
+  (``"missing_required"``), as is one with more than ``max_missing`` lost joints or with no
+  earlier frame to fill from (``"too_many_missing"``);
+* otherwise each lost joint is filled with its last accepted position, relative to the torso
+  (the body moves, the limb is assumed to keep its place on it).
+
+``resampled`` returns the configurations and roots on the 15 Hz grid the models use, and raises
+``ValueError`` when the history is too short.
+"""
+from __future__ import annotations
+
+from collections import deque
+
+import numpy as np
+
+from .motion_library import RATE_HZ
+from .skeleton import N_JOINTS, pose_vectors
+from .trajectory import resample
+from .utkinect import RIGHT_ELBOW, RIGHT_HAND, RIGHT_SHOULDER, TORSO
+
+__all__ = ["SkeletonHistory", "ACCEPTED", "REQUIRED_JOINTS", "history_from_frames"]
+
+ACCEPTED = "ok"
+REQUIRED_JOINTS = (TORSO, RIGHT_SHOULDER, RIGHT_ELBOW, RIGHT_HAND)
+
+
+class SkeletonHistory:
+    """Bounded history of one person's skeleton frames.
+
+    Parameters
+    ----------
+    max_history_s : float
+        Seconds kept.
+    max_missing : int
+        Most lost joints a frame may have and still be accepted (filled).
+    min_confidence : float
+        Joints with confidence below this count as lost.
+    """
+
+    def __init__(self, max_history_s=3.0, max_missing=4, min_confidence=0.05):
+        self.max_history_s = max_history_s
+        self.max_missing = max_missing
+        self.min_confidence = min_confidence
+        self._frames = deque()
+        self._last_rel = None
+
+    def __len__(self):
+        return len(self._frames)
+
+    @property
+    def last_stamp(self):
+        """Stamp of the newest accepted frame, seconds (None if empty)."""
+        return self._frames[-1][0] if self._frames else None
+
+    @property
+    def duration_s(self) -> float:
+        """Time spanned by the accepted frames, seconds."""
+        return self._frames[-1][0] - self._frames[0][0] if len(self._frames) > 1 else 0.0
+
+    def add(self, stamp_s, joints, confidence=None) -> str:
+        """Offer one frame; returns ``ACCEPTED`` or the reason it was rejected.
+
+        Parameters
+        ----------
+        stamp_s : float, seconds
+        joints : (15, 3) float, metres (NaN for lost joints)
+        confidence : (15,) float in [0, 1] or None
+        """
+        j = np.asarray(joints, dtype=np.float64)
+        if j.shape != (N_JOINTS, 3):
+            raise ValueError(f"joints: expected (15, 3) metres, got {j.shape}")
+        if not np.isfinite(stamp_s):
+            return "bad_stamp"
+        if self._frames and stamp_s <= self._frames[-1][0]:
+            return "out_of_order"
+        lost = ~np.all(np.isfinite(j), axis=1)
+        if confidence is not None:
+            c = np.asarray(confidence, dtype=np.float64).reshape(-1)
+            if c.shape != (N_JOINTS,):
+                raise ValueError(f"confidence: expected (15,), got {c.shape}")
+            lost |= ~(c >= self.min_confidence)
+        if np.any(lost[list(REQUIRED_JOINTS)]):
+            return "missing_required"
+        if lost.sum() > self.max_missing or (lost.any() and self._last_rel is None):
+            return "too_many_missing"
+        j = j.copy()
+        if lost.any():
+            j[lost] = j[TORSO] + self._last_rel[lost]
+        self._last_rel = j - j[TORSO]
+        self._frames.append((float(stamp_s), j))
+        while self._frames and self._frames[-1][0] - self._frames[0][0] > self.max_history_s:
+            self._frames.popleft()
+        return ACCEPTED
+
+    def resampled(self, min_history_s=0.6) -> tuple:
+        """Configurations and roots on the ``RATE_HZ`` grid ending at the newest frame.
+
+        Returns
+        -------
+        poses : (n, 42) float, metres
+        roots : (n, 3) float, metres
+        stamp_s : float, stamp of the newest frame
+
+        Raises
+        ------
+        ValueError
+            If the history spans less than ``min_history_s`` seconds.
+        """
+        if len(self._frames) < 2 or self.duration_s < min_history_s:
+            raise ValueError(f"history too short: {self.duration_s:.2f} s of {len(self._frames)} "
+                             f"accepted frames, need {min_history_s:.2f} s")
+        t = np.array([f[0] for f in self._frames])
+        h, root = pose_vectors(np.stack([f[1] for f in self._frames]))
+        grid = t[-1] - np.arange(int(np.floor((t[-1] - t[0]) * RATE_HZ)), -1, -1) / RATE_HZ
+        return resample(t, h, grid), resample(t, root, grid), float(t[-1])
+
+
+def history_from_frames(frames, max_history_s=10.0) -> tuple:
+    """Build a history from a batch of ``(stamp_s, joints, confidence)`` frames.
+
+    The batch is sorted by stamp first (a request may list frames in any order); frames with
+    the same stamp as an earlier one and bad frames are skipped. Returns the history and a dict
+    counting the rejection reasons.
+    """
+    hist = SkeletonHistory(max_history_s=max_history_s)
+    reasons = {}
+    for stamp, joints, conf in sorted(frames, key=lambda f: f[0]):
+        r = hist.add(stamp, joints, conf)
+        if r != ACCEPTED:
+            reasons[r] = reasons.get(r, 0) + 1
+    return hist, reasons

@@ -1,0 +1,75 @@
+import numpy as np
+import pytest
+
+from anticipation_node.skeleton_history import ACCEPTED, SkeletonHistory, history_from_frames
+
+from synthetic import arm_swing_sequence
+
+
+def _frames(seconds=2.0):
+    t, J = arm_swing_sequence(seconds=seconds, walk=0.2)
+    return t, J
+
+
+def test_accepts_and_resamples():
+    t, J = _frames()
+    h = SkeletonHistory(max_history_s=5.0)
+    for ti, ji in zip(t, J):
+        assert h.add(ti, ji) == ACCEPTED
+    poses, roots, stamp = h.resampled(min_history_s=1.0)
+    assert poses.shape[1] == 42 and roots.shape == (len(poses), 3)
+    assert stamp == pytest.approx(t[-1])
+    np.testing.assert_allclose(roots[-1], J[-1, 2])
+
+
+def test_out_of_order_and_missing_joints():
+    t, J = _frames()
+    h = SkeletonHistory()
+    assert h.add(t[0], J[0]) == ACCEPTED
+    assert h.add(t[1], J[1]) == ACCEPTED
+    assert h.add(t[0], J[0]) == "out_of_order"
+    assert h.add(t[1], J[1]) == "out_of_order"
+    bad = J[2].copy()
+    bad[12] = np.nan            # the right hand: needed
+    assert h.add(t[2], bad) == "missing_required"
+    lost_head = J[2].copy()
+    lost_head[0] = np.nan       # filled from the last frame, relative to the torso
+    assert h.add(t[2], lost_head) == ACCEPTED
+    assert np.all(np.isfinite(h._frames[-1][1]))
+    np.testing.assert_allclose(h._frames[-1][1][0] - h._frames[-1][1][2], J[1][0] - J[1][2])
+    many = J[3].copy()
+    many[[0, 1, 3, 4, 7]] = np.nan
+    assert h.add(t[3], many) == "too_many_missing"
+    conf = np.ones(15)
+    conf[12] = 0.0
+    assert h.add(t[3], J[3], conf) == "missing_required"
+    assert h.add(float("nan"), J[3]) == "bad_stamp"
+    with pytest.raises(ValueError, match="joints"):
+        h.add(t[4], np.zeros((20, 3)))
+
+
+def test_first_frame_with_lost_joint_rejected():
+    t, J = _frames()
+    j = J[0].copy()
+    j[0] = np.nan
+    assert SkeletonHistory().add(t[0], j) == "too_many_missing"
+
+
+def test_too_short_and_window():
+    t, J = _frames(seconds=4.0)
+    h = SkeletonHistory(max_history_s=1.0)
+    h.add(t[0], J[0])
+    with pytest.raises(ValueError, match="too short"):
+        h.resampled()
+    for ti, ji in zip(t[1:], J[1:]):
+        h.add(ti, ji)
+    assert h.duration_s <= 1.0 + 1e-9
+
+
+def test_history_from_unsorted_frames():
+    t, J = _frames()
+    frames = [(ti, ji, None) for ti, ji in zip(t, J)]
+    rng = np.random.default_rng(0)
+    shuffled = [frames[i] for i in rng.permutation(len(frames))] + [frames[3]]
+    h, reasons = history_from_frames(shuffled)
+    assert len(h) == len(frames) and reasons == {"out_of_order": 1}
