@@ -113,22 +113,24 @@ class StabilityLabeller:
             p0 = np.array([translations[idx[j]] + self.offsets[j] for j in live]).reshape(-1, 3)
             q0 = Rotation.from_quat(quats[idx[live]]) if live else None
             for step in range(1, n_steps + 1):
+                if not ok.any():
+                    break
                 self.world.step()
                 if step % s.check_every and step != n_steps:
                     continue
-                poses = [self.world.pose(self.objects[j]) for j in live]
-                if not poses:
-                    break
+                act = np.nonzero(ok)[0]
+                poses = [self.world.pose(self.objects[live[a]]) for a in act]
                 p = np.array([q.position for q in poses])
                 q = Rotation.from_quat(np.array([q.quaternion for q in poses]))
-                dq = (q * q0.inv()).as_quat()
-                cos_half = np.abs(dq[:, 3])
-                ok &= (np.linalg.norm(p - p0, axis=1) <= s.max_translation)
-                ok &= (2 * cos_half ** 2 - 1) >= cos_lim
-                if not ok.any():
-                    break
-            if live:
-                poses = [self.world.pose(self.objects[j]) for j in live]
-                final[idx[live]] = Rotation.from_quat(np.array([q.quaternion for q in poses])).as_matrix()
-                stable[idx[live]] = ok
+                cos_half = np.abs((q * q0[act].inv()).as_quat()[:, 3])
+                still = ((np.linalg.norm(p - p0[act], axis=1) <= s.max_translation)
+                         & ((2 * cos_half ** 2 - 1) >= cos_lim))
+                for a, rot in zip(act[~still], q[~still].as_matrix()):
+                    # it moved: record where it was and take it out of the world's contacts
+                    final[idx[live[a]]] = rot
+                    self._park(live[a])
+                ok[act[~still]] = False
+            for a in np.nonzero(ok)[0]:
+                final[idx[live[a]]] = Rotation.from_quat(self.world.pose(self.objects[live[a]]).quaternion).as_matrix()
+            stable[idx[live]] = ok
         return stable, colliding, final
