@@ -151,14 +151,21 @@ class SimBridgeNode(Node):
                                f'from {self._sim.scene_id}')
 
     def _load_start_scene(self):
+        """The scene of the parameters; on bad parameters, say why and keep the demo room."""
         c = self.config
-        if c.scene_file:
-            message = self._sim.load_file(c.scene_file)
-        elif c.room_type:
-            message = self._sim.generate(c.room_type, c.room_seed, c.arrangement)
-        else:
+        try:
+            if c.scene_file:
+                message = self._sim.load_file(c.scene_file)
+            elif c.room_type:
+                message = self._sim.generate(c.room_type, c.room_seed, c.arrangement)
+            else:
+                return
+        except _BAD_INPUT as exc:
+            self.get_logger().error(f'start-up scene refused, showing the tabletop demo: '
+                                    f'{_error_text(exc)}')
             return
         self.get_logger().info(message)
+        self._sync_camera_parameters()
 
     # ------------------------------------------------------------------ publishing
 
