@@ -30,7 +30,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.special import logsumexp
 
 from .cad120 import AFFORDANCES, FRAME_RATE_HZ, SUB_ACTIVITIES
 from .cad_features import human_configuration, segment_features
@@ -61,6 +60,11 @@ class Future:
     affordances: tuple
     durations_s: tuple
     human_boxes: np.ndarray
+
+
+def _lse(x):
+    m = np.max(x)
+    return m + np.log(np.sum(np.exp(x - m)))
 
 
 def _observed(segments):
@@ -94,7 +98,7 @@ class ActivityAnticipator:
     random_state : int or None
     """
 
-    def __init__(self, variant="gplvm", n_components=2, n_beams=10, n_states=5, n_samples=2,
+    def __init__(self, variant="gplvm", n_components=2, n_beams=8, n_states=4, n_samples=2,
                  latent_weight=None, n_active=300, max_iter=200, crf_C=10.0, crf_epochs=40,
                  n_calibration=150, random_state=None):
         self.variant = variant
@@ -166,87 +170,112 @@ class ActivityAnticipator:
             self.latent_weight_ = float(self.latent_weight or 0.0)
         return self
 
+    # ------------------------------------------------------------------ human terms
+    def _human_scores(self, H, h_prev):
+        """Log of the human potentials of sampled segments (Eq. 6.3, 6.4, 6.6), (n,)."""
+        if self.variant in ("atcrf", "atcrf-kgs"):
+            return np.zeros(len(H))
+        if self.variant == "highdim":
+            d = (np.sum(H ** 2, 1)[:, None] + np.sum(self.template_h_ ** 2, 1)[None]
+                 - 2 * H @ self.template_h_.T).min(axis=1)
+            return (-np.maximum(d, 0) / (2 * self.nn_var_)
+                    - np.sum((H - h_prev) ** 2, axis=1) / (2 * self.transition_var_))
+        m = self.latent_model_
+        X = m.transform(np.vstack([H, h_prev[None]]))
+        L = m.log_likelihood(X[:-1], H)
+        return L - np.sum((X[:-1] - X[-1]) ** 2, axis=1) / (2 * self.transition_var_)
+
+    # ------------------------------------------------------------------ anticipation
+    def _expand(self, beam, rng, allowed):
+        """Sampled next segments of one beam: (crf score, human score, state, hb, ob, dur, phi)."""
+        crf = self.crf_
+        lp, belief, hb_end, ob_end, h_prev = beam[:5]
+        phi_last = beam[10]
+        prior = crf.next_state_prior(belief, phi_last)
+        log_q = prior - _lse(prior)                   # proposal over next states
+        gen = []
+        for s in np.argsort(-prior)[: self.n_states]:
+            cand = np.flatnonzero((self.template_state_ == s) & allowed)
+            if len(cand) == 0:
+                continue
+            for k in rng.choice(cand, size=min(self.n_samples, len(cand)), replace=False):
+                vi, si = self.templates_[k, :2]
+                seg = self.videos_[vi].segments[si]
+                hb, ob = seg.human_boxes, seg.object_boxes
+                if self.variant == "atcrf-kgs":
+                    n = max(2, int(round(self.median_duration_s_ * FRAME_RATE_HZ)))
+                    idx = np.linspace(0, len(hb) - 1, n).round().astype(int)
+                    hb, ob = hb[idx], ob[idx]
+                dur = len(hb) / FRAME_RATE_HZ
+                hb = np.clip(hb_end + (hb - hb[0]), 0.0, 1.0)
+                ob = np.clip(ob_end + (ob - ob[0]), 0.0, 1.0)
+                gen.append((s, hb, ob, dur, segment_features(hb, ob, dur)))
+        if not gen:
+            return None
+        F = np.stack([g[4] for g in gen])
+        post = prior[None, :] + crf.state_scores(F)
+        best = np.argmax(post, axis=1)
+        norm = post.max(axis=1) + np.log(np.sum(np.exp(post - post.max(axis=1, keepdims=True)), 1))
+        # proposal probability of the state times the CRF's conditional probability of the
+        # inferred labels given the sampled observations (Eq. 6.7 conditioned on L, H)
+        crf_score = log_q[[g[0] for g in gen]] + post[np.arange(len(gen)), best] - norm
+        Hs = np.stack([human_configuration(g[1]) for g in gen])
+        human = self._human_scores(Hs, h_prev)
+        return crf_score, human, best, post - norm[:, None], gen, Hs
+
     def _calibrate(self, rng):
+        """Choose the human-term weight by next-segment accuracy on the training videos."""
         pts = [(vi, t) for vi, v in enumerate(self.videos_) for t in range(1, len(v.segments))]
         pick = rng.choice(len(pts), size=min(self.n_calibration, len(pts)), replace=False)
+        cache = []
+        for j in pick:
+            vi, t = pts[j]
+            v = self.videos_[vi]
+            beam = self._initial_beam(v.segments[:t])
+            out = self._expand(beam, np.random.default_rng(int(j)),
+                               self.templates_[:, 0] != vi)
+            if out is not None:
+                cache.append((out, v.segments[t].sub_activity, v.segments[t].affordance))
         best_w, best = 0.0, -np.inf
         for w in _WEIGHTS:
             acc = []
-            for j in pick:
-                vi, t = pts[j]
-                v = self.videos_[vi]
-                fut = self._rollout(v.segments[:t], horizon_s=1e-3, weight=w,
-                                    rng=np.random.default_rng(int(j)), exclude_video=vi)
-                p_a = np.zeros(len(SUB_ACTIVITIES))
-                p_o = np.zeros(len(AFFORDANCES))
-                for f in fut:
-                    p_a[f.sub_activities[0]] += f.probability
-                    p_o[f.affordances[0]] += f.probability
-                acc.append(0.5 * ((np.argmax(p_a) == v.segments[t].sub_activity)
-                                  + (np.argmax(p_o) == v.segments[t].affordance)))
+            for (crf_score, human, best_state, _, _, _), a_true, o_true in cache:
+                sc = crf_score + w * human
+                p = np.exp(sc - sc.max())
+                p_a = np.bincount(self.crf_.states_[best_state, 0], p, len(SUB_ACTIVITIES))
+                p_o = np.bincount(self.crf_.states_[best_state, 1], p, len(AFFORDANCES))
+                acc.append(0.5 * ((np.argmax(p_a) == a_true) + (np.argmax(p_o) == o_true)))
             if np.mean(acc) > best + 1e-9:
                 best_w, best = w, float(np.mean(acc))
         return best_w
 
-    # ------------------------------------------------------------------ human terms
-    def _human_score(self, h, h_prev):
-        """Log of the human potentials of one sampled segment (Eq. 6.3, 6.4, 6.6)."""
-        if self.variant in ("atcrf", "atcrf-kgs"):
-            return 0.0
-        if self.variant == "highdim":
-            d = np.min(np.sum((self.template_h_ - h) ** 2, axis=1))
-            return float(-d / (2 * self.nn_var_)
-                         - np.sum((h - h_prev) ** 2) / (2 * self.transition_var_))
-        m = self.latent_model_
-        X = m.transform(np.vstack([h, h_prev]))
-        L = m.log_likelihood(X[:1], h[None])[0]
-        return float(L - np.sum((X[0] - X[1]) ** 2) / (2 * self.transition_var_))
-
-    # ------------------------------------------------------------------ anticipation
-    def _rollout(self, observed, horizon_s, weight, rng, exclude_video=None):
-        crf = self.crf_
+    def _initial_beam(self, observed):
         phi = _observed(observed)
         last = observed[-1]
-        h0 = human_configuration(last.human_boxes)
-        beams = [(0.0, crf.forward(phi), last.human_boxes[-1], last.object_boxes[-1], h0, 0.0,
-                  (), (), (), (), phi[-1])]
+        return (0.0, self.crf_.forward(phi), last.human_boxes[-1], last.object_boxes[-1],
+                human_configuration(last.human_boxes), 0.0, (), (), (), (), phi[-1])
+
+    def _rollout(self, observed, horizon_s, weight, rng, exclude_video=None):
+        crf = self.crf_
+        beams = [self._initial_beam(observed)]
         done = []
         allowed = np.ones(len(self.templates_), dtype=bool)
         if exclude_video is not None:
             allowed &= self.templates_[:, 0] != exclude_video
         while beams:
             expanded = []
-            for lp, belief, hb_end, ob_end, h_prev, elapsed, A, O, Dur, HB, phi_last in beams:
-                prior = crf.next_state_prior(belief, phi_last)
-                log_q = prior - logsumexp(prior)          # proposal over next states
-                for s in np.argsort(-prior)[: self.n_states]:
-                    cand = np.flatnonzero((self.template_state_ == s) & allowed)
-                    if len(cand) == 0:
-                        continue
-                    for k in rng.choice(cand, size=min(self.n_samples, len(cand)), replace=False):
-                        vi, si = self.templates_[k, :2]
-                        seg = self.videos_[vi].segments[si]
-                        hb, ob = seg.human_boxes, seg.object_boxes
-                        if self.variant == "atcrf-kgs":
-                            n = max(2, int(round(self.median_duration_s_ * FRAME_RATE_HZ)))
-                            idx = np.linspace(0, len(hb) - 1, n).round().astype(int)
-                            hb, ob = hb[idx], ob[idx]
-                        dur = len(hb) / FRAME_RATE_HZ
-                        hb = np.clip(hb_end + (hb - hb[0]), 0.0, 1.0)
-                        ob = np.clip(ob_end + (ob - ob[0]), 0.0, 1.0)
-                        f = segment_features(hb, ob, dur)
-                        post = prior + crf.state_scores(f[None])[0]
-                        best = int(np.argmax(post))
-                        h = human_configuration(hb)
-                        # proposal probability of the state times the CRF's conditional
-                        # probability of the inferred labels given the sampled observations
-                        score = log_q[s] + post[best] - logsumexp(post)
-                        if weight:
-                            score += weight * self._human_score(h, h_prev)
-                        a, o = crf.states_[best]
-                        expanded.append((lp + score, post - logsumexp(post), hb[-1], ob[-1], h,
-                                         elapsed + dur, A + (int(a),), O + (int(o),),
-                                         Dur + (dur,), HB + (hb[-1],), f))
+            for beam in beams:
+                out = self._expand(beam, rng, allowed)
+                if out is None:
+                    continue
+                crf_score, human, best, log_post, gen, Hs = out
+                score = crf_score + weight * human if weight else crf_score
+                lp, elapsed, A, O, Dur, HB = beam[0], beam[5], beam[6], beam[7], beam[8], beam[9]
+                for i, (s, hb, ob, dur, f) in enumerate(gen):
+                    a, o = crf.states_[best[i]]
+                    expanded.append((lp + score[i], log_post[i], hb[-1], ob[-1], Hs[i],
+                                     elapsed + dur, A + (int(a),), O + (int(o),),
+                                     Dur + (dur,), HB + (hb[-1],), f))
             expanded.sort(key=lambda b: -b[0])
             beams = []
             for b in expanded[: self.n_beams]:
@@ -257,7 +286,8 @@ class ActivityAnticipator:
         done = done[: self.n_beams]
         if not done:
             return []
-        p = np.exp(np.array([b[0] for b in done]) - logsumexp([b[0] for b in done]))
+        lps = np.array([b[0] for b in done])
+        p = np.exp(lps - _lse(lps))
         return [Future(probability=float(pi), sub_activities=b[6], affordances=b[7],
                        durations_s=b[8], human_boxes=np.asarray(b[9]))
                 for pi, b in zip(p, done)]

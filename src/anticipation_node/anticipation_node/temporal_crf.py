@@ -224,7 +224,8 @@ class TemporalCRF:
         score = np.asarray(log_belief)[:, None] + N
         if phi_last is not None:
             score = score + (V @ self._standardise(phi_last))[None, :]
-        return logsumexp(score, axis=0)
+        m = score.max(axis=0)
+        return m + np.log(np.sum(np.exp(score - m), axis=0))
 
     def state_scores(self, phi_next) -> np.ndarray:
         """Unary log-potentials of candidate next segments with features ``phi_next`` (n, F)."""
