@@ -1,56 +1,310 @@
 """anticipation_node: human activity anticipation with the GP-LCRF (thesis Ch. 6).
 
-Until its capability lands (issue 6), the node starts, declares its
-parameters and answers every service with success=False and a message
-saying the capability is not available yet, so that callers can be
-written against the final interface now.
+Subscribes
+    ``skeleton_frames`` (scene_interfaces/SkeletonFrame, SensorDataQoS: best effort, depth 5;
+    a late frame is worth nothing and best effort also accepts reliable publishers such as a
+    bag replay). Frames are kept per ``person_id``; lost joints (NaN / zero confidence) are
+    filled from the last frame or the frame is dropped, late frames are dropped
+    (``skeleton_history.py``), each with a throttled warning.
+    ``object_tracks`` (scene_interfaces/ObjectTrack, reliable, depth 10): recorded and listed
+    in the futures; classes outside the CAD-120 vocabulary are ignored with a warning.
+Publishes (reliable, depth 10; markers depth 1)
+    ``anticipations`` (ActivityAnticipation) at ``rate_hz`` for every person whose history is
+    long enough: the top-k futures with right-hand trajectories.
+    ``anticipation_markers`` (visualization_msgs/MarkerArray): anticipated hand paths and
+    skeletons.
+Services
+    ``anticipate`` (Anticipate): anticipation for a given history; bad requests get
+    ``success=False`` and a message saying what was wrong.
+
+The model is the GP-LCRF hand model (``hand_anticipation.py``) read from ``model_path``
+(``.npz``), or, when that is empty, learned at start-up on a worker thread from the UTKinect
+skeletons under ``data_dir`` (default ``$SHARED_DATA_DIR``); until it is ready the service
+answers ``success=False``. Anticipation runs on one worker thread that keeps only the newest
+waiting request, so the executor never blocks on it.
 """
 from __future__ import annotations
 
 import sys
+import threading
+from dataclasses import dataclass
+from pathlib import Path
 
 import rclpy
-from rcl_interfaces.msg import ParameterDescriptor
-from rclpy.executors import ExternalShutdownException
+from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
+from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
+from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
 from rclpy.node import Node
+from rclpy.qos import qos_profile_sensor_data
+from scene_interfaces.msg import ActivityAnticipation, ObjectTrack, SkeletonFrame
 from scene_interfaces.srv import Anticipate
+from std_msgs.msg import Header
+from visualization_msgs.msg import MarkerArray
+
+from .anticipation_conversion import (frame_to_arrays, futures_to_markers, futures_to_msg,
+                                      s_to_stamp)
+from .data_paths import default_data_dir
+from .skeleton_history import ACCEPTED, SkeletonHistory, history_from_frames
 
 _PARAMETERS = {
-    'model_path': ('', 'Trained GP-LCRF model (.npz); empty: the model shipped with the package.'),
-    'horizon_s': (3.0, 'Default anticipation horizon, seconds (> 0).'),
+    'model_path': ('', 'Trained GP-LCRF model (.npz); empty: learn one at start-up from the '
+                       'UTKinect skeletons under data_dir.'),
+    'horizon_s': (3.0, 'Default anticipation horizon, seconds (0, 10].'),
     'top_k': (3, 'Default number of futures returned (>= 1).'),
     'seed': (0, 'Default seed of the future sampler.'),
+    'data_dir': ('', 'Shared data folder for start-up learning; empty: $SHARED_DATA_DIR or '
+                     '<repo>/../shared/data.'),
+    'rate_hz': (2.0, 'Rate of published anticipations per person, Hz (0, 30].'),
+    'history_s': (3.0, 'Seconds of skeleton history kept per person (>= 1).'),
+    'min_history_s': (0.6, 'Shortest history anticipated from, seconds (>= 0.6).'),
 }
+KNOWN_OBJECT_CLASSES = ("cup", "microwave", "remote", "plate", "milk", "bowl", "book", "cloth",
+                        "medcinebox", "box")
 
-NOT_AVAILABLE = 'not available yet: anticipation_node does not implement this service in this release (issue 6)'
+
+@dataclass(frozen=True)
+class AnticipationConfig:
+    """Parameters read once and validated."""
+
+    model_path: str
+    horizon_s: float
+    top_k: int
+    seed: int
+    data_dir: str
+    rate_hz: float
+    history_s: float
+    min_history_s: float
+
+
+def _config_from(v: dict) -> AnticipationConfig:
+    if not 0 < v['horizon_s'] <= 10.0:
+        raise ValueError(f"horizon_s: expected (0, 10] seconds, got {v['horizon_s']}")
+    if v['top_k'] < 1:
+        raise ValueError(f"top_k: expected >= 1, got {v['top_k']}")
+    if not 0 < v['rate_hz'] <= 30:
+        raise ValueError(f"rate_hz: expected (0, 30] Hz, got {v['rate_hz']}")
+    if v['history_s'] < 1.0:
+        raise ValueError(f"history_s: expected >= 1 s, got {v['history_s']}")
+    if v['min_history_s'] < 0.6:
+        raise ValueError(f"min_history_s: expected >= 0.6 s, got {v['min_history_s']}")
+    return AnticipationConfig(str(v['model_path']), float(v['horizon_s']), int(v['top_k']),
+                              int(v['seed']), str(v['data_dir']), float(v['rate_hz']),
+                              float(v['history_s']), float(v['min_history_s']))
+
+
+def _learn_model(data_dir):
+    """Learn the GP-LCRF hand model on all UTKinect sequences (about a minute on 2 cores)."""
+    from .hand_anticipation import HandTrajectoryAnticipator
+    from .motion_library import to_uniform
+    from .utkinect import ACTIONS, load_utkinect
+    seqs = []
+    for s in load_utkinect(data_dir):
+        spans = [(ACTIONS.index(a.action), a.start_frame / 30.0, a.end_frame / 30.0)
+                 for a in s.actions]
+        seqs.append(to_uniform(s.times_s, s.joints, group=s.subject, label_spans=spans))
+    return HandTrajectoryAnticipator(human_model="gplvm", n_components=2, horizon_s=10.0,
+                                     n_active=150, max_iter=100, n_calibration=20,
+                                     random_state=0).fit(seqs)
 
 
 class AnticipationNode(Node):
-    """Declare the parameters and services of anticipation_node."""
+    """Anticipate where a watched person's hand goes and publish the top-k futures."""
 
     def __init__(self):
         super().__init__('anticipation_node')
         for name, (default, description) in _PARAMETERS.items():
             self.declare_parameter(name, default, ParameterDescriptor(description=description))
-        self.create_service(Anticipate, 'anticipate', self._not_available)
-        self.get_logger().info('started; its services answer "not available yet" until issue 6 lands')
+        self.config = _config_from(self._values())
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+        self.model = None
+        self.model_error = 'model still loading'
+        self._lock = threading.Lock()
+        self._histories = {}
+        self._frames_of = {}
+        self._dirty = set()
+        self._objects = {}
+        self._job = None
+        self._job_ready = threading.Condition()
+        self._stop = False
+        self._pub = self.create_publisher(ActivityAnticipation, 'anticipations', 10)
+        self._markers = self.create_publisher(MarkerArray, 'anticipation_markers', 1)
+        self.create_subscription(SkeletonFrame, 'skeleton_frames', self._on_frame,
+                                 qos_profile_sensor_data)
+        self.create_subscription(ObjectTrack, 'object_tracks', self._on_object, 10)
+        self.create_service(Anticipate, 'anticipate', self._on_anticipate,
+                            callback_group=MutuallyExclusiveCallbackGroup())
+        self._timer = self.create_timer(1.0 / self.config.rate_hz, self._on_timer)
+        threading.Thread(target=self._load_model, daemon=True).start()
+        self._worker = threading.Thread(target=self._work, daemon=True)
+        self._worker.start()
+        self.get_logger().info('started; loading the GP-LCRF model')
 
-    def _not_available(self, request, response):
+    # ---------------------------------------------------------------- parameters
+    def _values(self):
+        return {n: self.get_parameter(n).value for n in _PARAMETERS}
+
+    def _on_set_parameters(self, params):
+        values = self._values()
+        values.update({p.name: p.value for p in params})
+        try:
+            _config_from(values)
+        except (ValueError, TypeError) as e:
+            return SetParametersResult(successful=False, reason=str(e))
+        return SetParametersResult(successful=True)
+
+    # ---------------------------------------------------------------- model
+    def _load_model(self):
+        from .hand_anticipation import HandTrajectoryAnticipator
+        try:
+            if self.config.model_path:
+                model = HandTrajectoryAnticipator.load(self.config.model_path)
+            else:
+                data = Path(self.config.data_dir) if self.config.data_dir else default_data_dir()
+                model = _learn_model(data)
+        except (OSError, ValueError, KeyError) as e:
+            self.model_error = f'no model: {e}'
+            self.get_logger().error(self.model_error)
+            return
+        self.model = model
+        self.get_logger().info(f'model ready (latent dim {model.n_components}, horizon up to '
+                               f'{model.horizon_s:g} s)')
+
+    # ---------------------------------------------------------------- inputs
+    def _on_frame(self, msg):
+        stamp, joints, conf = frame_to_arrays(msg)
+        if len(msg.joints) != 15:
+            self.get_logger().warn('skeleton frame without 15 joints dropped',
+                                   throttle_duration_sec=5.0)
+            return
+        with self._lock:
+            hist = self._histories.get(msg.person_id)
+            if hist is None:
+                hist = self._histories[msg.person_id] = SkeletonHistory(
+                    max_history_s=self.config.history_s)
+            status = hist.add(stamp, joints, conf)
+            if status == ACCEPTED:
+                self._dirty.add(msg.person_id)
+                self._frames_of[msg.person_id] = msg.header.frame_id
+        if status != ACCEPTED:
+            self.get_logger().warn(f'skeleton frame of {msg.person_id!r} dropped: {status}',
+                                   throttle_duration_sec=5.0)
+
+    def _on_object(self, msg):
+        if msg.object_class not in KNOWN_OBJECT_CLASSES:
+            self.get_logger().warn(f'unknown object class {msg.object_class!r} of '
+                                   f'{msg.object_id!r} ignored', throttle_duration_sec=5.0)
+            return
+        with self._lock:
+            self._objects[msg.object_id] = msg.object_class
+
+    # ---------------------------------------------------------------- periodic anticipation
+    def _on_timer(self):
+        if self.model is None:
+            return
+        with self._lock:
+            people, self._dirty = self._dirty, set()
+            jobs = []
+            for pid in people:
+                try:
+                    poses, roots, stamp = self._histories[pid].resampled(self.config.min_history_s)
+                except ValueError:
+                    continue
+                jobs.append((pid, poses, roots, stamp, self._frames_of.get(pid, '')))
+        if jobs:
+            with self._job_ready:
+                self._job = jobs          # the newest batch replaces a waiting one
+                self._job_ready.notify()
+
+    def _work(self):
+        while True:
+            with self._job_ready:
+                while self._job is None and not self._stop:
+                    self._job_ready.wait(0.5)
+                if self._stop:
+                    return
+                jobs, self._job = self._job, None
+            for pid, poses, roots, stamp, frame in jobs:
+                try:
+                    futures = self.model.anticipate(poses, roots, self.config.horizon_s,
+                                                    top_k=self.config.top_k,
+                                                    random_state=self.config.seed)
+                except ValueError as e:
+                    self.get_logger().warn(f'anticipation of {pid!r} skipped: {e}',
+                                           throttle_duration_sec=5.0)
+                    continue
+                header = Header(stamp=s_to_stamp(stamp), frame_id=frame)
+                with self._lock:
+                    objects = sorted(self._objects)
+                self._pub.publish(futures_to_msg(futures, header, pid, self.config.horizon_s,
+                                                 objects))
+                if self._markers.get_subscription_count() > 0:
+                    self._markers.publish(futures_to_markers(futures, header, pid))
+
+    # ---------------------------------------------------------------- service
+    def _on_anticipate(self, request, response):
         response.success = False
-        response.message = NOT_AVAILABLE
+        if self.model is None:
+            response.message = self.model_error
+            return response
+        horizon = request.horizon_s if request.horizon_s > 0 else self.config.horizon_s
+        top_k = int(request.top_k) if request.top_k > 0 else self.config.top_k
+        if horizon > self.model.horizon_s + 1e-6:
+            response.message = (f'horizon_s: expected (0, {self.model.horizon_s:g}] seconds, '
+                                f'got {horizon:g}')
+            return response
+        if not request.history:
+            response.message = 'history: expected at least two skeleton frames, got none'
+            return response
+        frames = []
+        for f in request.history:
+            if len(f.joints) != 15:
+                continue
+            frames.append(frame_to_arrays(f))
+        hist, reasons = history_from_frames(frames, max_history_s=max(self.config.history_s, 1.0))
+        unknown = [o.object_class for o in request.objects
+                   if o.object_class not in KNOWN_OBJECT_CLASSES]
+        try:
+            poses, roots, stamp = hist.resampled(self.config.min_history_s)
+            futures = self.model.anticipate(poses, roots, horizon, top_k=top_k,
+                                            random_state=int(request.seed))
+        except ValueError as e:
+            response.message = f'{e}' + (f' (dropped frames: {reasons})' if reasons else '')
+            return response
+        pid = request.history[-1].person_id
+        header = Header(stamp=s_to_stamp(stamp), frame_id=request.history[-1].header.frame_id)
+        known = [o.object_id for o in request.objects if o.object_class in KNOWN_OBJECT_CLASSES]
+        response.anticipation = futures_to_msg(futures, header, pid, horizon, known)
+        response.success = True
+        notes = []
+        if reasons:
+            notes.append(f'dropped frames: {reasons}')
+        if unknown:
+            notes.append(f'unknown object classes ignored: {sorted(set(unknown))}')
+        response.message = 'ok' + ('; ' + '; '.join(notes) if notes else '')
         return response
+
+    def destroy_node(self):
+        with self._job_ready:
+            self._stop = True
+            self._job_ready.notify()
+        return super().destroy_node()
 
 
 def main(args=None):
     rclpy.init(args=args)
+    node = None
     try:
         node = AnticipationNode()
-        rclpy.spin(node)
+        executor = MultiThreadedExecutor(num_threads=2)
+        executor.add_node(node)
+        executor.spin()
     except KeyboardInterrupt:
         pass
     except ExternalShutdownException:
         sys.exit(1)
     finally:
+        if node is not None:
+            node.destroy_node()
         rclpy.try_shutdown()
 
 
