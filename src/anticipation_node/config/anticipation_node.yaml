@@ -1,7 +1,11 @@
 # Parameters of anticipation_node (see README, "The graph").
 /**:
   ros__parameters:
-    model_path: ''    # Trained GP-LCRF model (.npz); empty: the model shipped with the package.
-    horizon_s: 3.0    # Default anticipation horizon, seconds (> 0).
+    model_path: ''    # Trained GP-LCRF model (.npz); empty: learn one at start-up from the UTKinect skeletons under data_dir.
+    horizon_s: 3.0    # Default anticipation horizon, seconds (0, 10].
     top_k: 3    # Default number of futures returned (>= 1).
     seed: 0    # Default seed of the future sampler.
+    data_dir: ''    # Shared data folder for start-up learning; empty: $SHARED_DATA_DIR or <repo>/../shared/data.
+    rate_hz: 2.0    # Rate of published anticipations per person, Hz (0, 30].
+    history_s: 3.0    # Seconds of skeleton history kept per person (>= 1).
+    min_history_s: 0.6    # Shortest history anticipated from, seconds (>= 0.6).

@@ -1,0 +1,83 @@
+"""Speed benchmark: how long anticipating 10 s ahead takes (thesis Sec. 6.3, "Runtime").
+
+The thesis took 11.2 s on 16 cores for 10 s of future (1.12x real time); the goal here is at
+most 1 s on 2 cores (10x real time). Two anticipators are timed on real data when it is present
+(UTKinect skeletons for the GP-LCRF hand model, CAD-120 boxes for the GP-LCRF label model) and
+the ratio ``horizon / wall time`` is printed. Learning is not timed.
+
+Run ``python -m anticipation_node.evaluation.benchmark --help``.
+"""
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+import numpy as np
+
+from ..data_paths import default_data_dir
+
+
+def _time(fn, repeats):
+    times = []
+    for k in range(repeats):
+        t0 = time.perf_counter()
+        fn(k)
+        times.append(time.perf_counter() - t0)
+    return np.median(times), np.max(times)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--data-dir", type=Path, default=default_data_dir())
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--horizon", type=float, default=10.0, help="seconds anticipated")
+    ap.add_argument("--repeats", type=int, default=20)
+    ap.add_argument("--quick", action="store_true", help="fewer repeats, smaller models")
+    args = ap.parse_args(argv)
+    reps = 5 if args.quick else args.repeats
+    rng = np.random.default_rng(args.seed)
+    print(f"horizon {args.horizon:g} s, {reps} repeats, median (max) wall time")
+
+    from ..evaluation.utkinect_trajectories import uniform_sequences
+    from ..hand_anticipation import HandTrajectoryAnticipator
+    data = uniform_sequences(args.data_dir)
+    train = [u for u, _ in data if u.group > 2]
+    test = [u for u, _ in data if u.group <= 2]
+    hand = HandTrajectoryAnticipator(human_model="gplvm", n_components=2, horizon_s=args.horizon,
+                                     n_active=100 if args.quick else 250,
+                                     max_iter=50 if args.quick else 200, n_calibration=10,
+                                     model_weight=0.01, random_state=args.seed).fit(train)
+    starts = [(u, int(rng.integers(10, len(u.times) - 10))) for u in test for _ in range(3)]
+
+    def run_hand(k):
+        u, i = starts[k % len(starts)]
+        hand.anticipate(u.poses[: i + 1], u.roots[: i + 1], args.horizon, top_k=3,
+                        random_state=k)
+
+    med, mx = _time(run_hand, reps)
+    print(f"GP-LCRF hand trajectories (UTKinect, {hand.n_candidates} sampled futures, "
+          f"Eq. 6.9 poses every {hand.keyframe_s:g} s): {med:.3f} s ({mx:.3f} s) -> "
+          f"{args.horizon / med:.1f}x real time (goal >= 10x; thesis 1.12x on 16 cores)")
+
+    from ..activity_anticipation import ActivityAnticipator
+    from ..cad120 import load_cad120_boxes
+    videos = load_cad120_boxes(args.data_dir)
+    tr = [v for v in videos if v.subject != "Subject1"]
+    te = [v for v in videos if v.subject == "Subject1"]
+    lab = ActivityAnticipator(variant="gplvm", latent_weight=0.1,
+                              max_iter=50 if args.quick else 200,
+                              random_state=args.seed).fit(tr)
+    obs = [(v, int(rng.integers(1, len(v.segments)))) for v in te]
+
+    def run_labels(k):
+        v, t = obs[k % len(obs)]
+        lab.anticipate(v.segments[:t], args.horizon, random_state=k)
+
+    med, mx = _time(run_labels, reps)
+    print(f"GP-LCRF labels (CAD-120 boxes, beam {lab.n_beams}): {med:.3f} s ({mx:.3f} s) -> "
+          f"{args.horizon / med:.1f}x real time")
+
+
+if __name__ == "__main__":
+    main()
