@@ -67,6 +67,8 @@ def main(argv=None):
     ap.add_argument("--dims", type=int, nargs="+", default=[1, 2, 3, 4, 5],
                     help="GPLVM latent dimensions")
     ap.add_argument("--quick", action="store_true", help="2 folds run, fewer points")
+    ap.add_argument("--point-fraction", type=float, default=1.0,
+                    help="evaluate a seeded random subset of the observation points (0, 1]")
     ap.add_argument("--out", type=Path, default=None, help="JSON file for the per-point errors")
     args = ap.parse_args(argv)
 
@@ -87,8 +89,10 @@ def main(argv=None):
         train = [u for u, _ in data if u.group not in test_subjects]
         test = [(u, sp) for u, sp in data if u.group in test_subjects]
         pts = [(u, pt) for u, sp in test for pt in observation_points(u, sp, 8, 45)]
-        if args.quick:
-            keep = np.random.default_rng(args.seed + k).permutation(len(pts))[: len(pts) // 4]
+        frac = 0.25 if args.quick else args.point_fraction
+        if frac < 1.0:
+            keep = np.random.default_rng(args.seed + k).permutation(len(pts))[
+                : max(1, int(round(frac * len(pts))))]
             pts = [pts[j] for j in np.sort(keep)]
         nn = NearestNeighbourFuture().fit(train)
         for u, (i, nf, p, lab) in pts:
