@@ -12,13 +12,21 @@ from perception_node.features import NODE_FEATURE_NAMES
 PKG = Path(__file__).resolve().parents[1]
 
 
-@pytest.mark.parametrize('module', ['benchmark', 'segmentation', 'cornell_sanity'])
-def test_programs_have_help(module):
-    out = subprocess.run([sys.executable, '-m', f'perception_node.evaluation.{module}', '--help'],
-                         capture_output=True, text=True, cwd=PKG, timeout=120,
-                         env={'PYTHONPATH': str(PKG), 'PATH': '/usr/bin:/bin'})
+def test_programs_have_help():
+    # One interpreter for the three programs (each import of Open3D costs seconds).
+    code = ('import runpy, sys\n'
+            'for name in ("benchmark", "segmentation", "cornell_sanity"):\n'
+            '    sys.argv = [name, "--help"]\n'
+            '    try:\n'
+            '        runpy.run_module("perception_node.evaluation." + name, run_name="__main__")\n'
+            '    except SystemExit as exc:\n'
+            '        assert exc.code in (0, None), (name, exc.code)\n'
+            '    print("=== end", name)\n')
+    out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True, cwd=PKG,
+                         timeout=120, env={'PYTHONPATH': str(PKG), 'PATH': '/usr/bin:/bin'})
     assert out.returncode == 0, out.stderr
-    assert '--seed' in out.stdout and '--quick' in out.stdout
+    for part in out.stdout.split('=== end')[:3]:
+        assert '--seed' in part and '--quick' in part
 
 
 def test_param_overrides_are_typed_and_checked():
