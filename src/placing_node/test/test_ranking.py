@@ -86,3 +86,16 @@ def test_model_rejects_bad_shapes():
         PlacementModel(np.zeros((2, 145)), [0.0, 0.0], ['a'])
     with pytest.raises(ValueError, match='X'):
         PlacementModel(np.zeros(145), [0.0], ['a']).score(np.zeros((3, 10)))
+
+
+def test_the_shipped_model_loads_and_has_one_task_per_pair():
+    from pathlib import Path
+
+    from placing_node import catalog
+    path = Path(__file__).resolve().parents[1] / 'models' / 'placing_model.npz'
+    if not path.exists():
+        pytest.skip(f'no shipped model at {path}: run placing_node.evaluation.train_model')
+    model = PlacementModel.load(path)
+    assert model.coef.shape[1] == 145
+    assert set(model.tasks) <= {f'{o}|{a}' for o, a in catalog.PAIRS}
+    assert np.all(np.isfinite(model.score(np.zeros((2, 145)))))

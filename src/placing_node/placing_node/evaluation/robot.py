@@ -4,7 +4,8 @@ For each of the 10 placing tasks of Table 7.3 (or every pair, with
 ``--all-pairs``) and each of ``--trials`` trials, the object and
 the area are perceived afresh (new sensor noise and view azimuths), the NENO
 shared-sparsity model (trained without the pair's object and area) ranks
-sampled placements, and a simulated gripper executes the top one: the object
+sampled placements (``--scenario seso``: the SESO single SVM trained on the
+pair's own training split), and a simulated gripper executes the top one: the object
 is held by a fixed constraint that is moved kinematically from 10 cm above
 the placement down to it in 0.5 s (a cosine velocity profile), held still
 for 0.2 s and released; after 2 s more it must
@@ -30,7 +31,7 @@ from scipy.spatial.transform import Rotation
 
 from placing_node import catalog
 from placing_node.dataset import perceive
-from placing_node.evaluation.learning import HYPER, fit_neno
+from placing_node.evaluation.learning import HYPER, fit_neno, make_learner
 from placing_node.dataset import load_dataset
 from placing_node.labeller import LabelSettings, StabilityLabeller
 from placing_node.preferences import preferred
@@ -84,12 +85,21 @@ def execute(object_model, area_model, rotation, translation, settings=LabelSetti
     return bool(ok), final
 
 
-def run_pair(data, pair_index, trials, rng, max_iter, n_candidates=300, max_checks=30, log=print):
+def train_model(data, pair_index, scenario, max_iter):
+    """The NENO shared-sparsity model of a pair, or its SESO single SVM."""
+    if scenario == 'neno':
+        return PlacementModel.from_estimator(
+            fit_neno('shared', data, pair_index, np.arange(data['X'].shape[1]), max_iter))
+    train = (data['pair'] == pair_index) & (data['split'] == 0)
+    return PlacementModel.from_estimator(make_learner('seso', max_iter).fit(data['X'][train], data['y'][train]))
+
+
+def run_pair(data, pair_index, trials, rng, max_iter, n_candidates=300, max_checks=30, log=print,
+             scenario='neno'):
     name = data['pair_names'][pair_index]
     o, a = name.split('|')
     obj, area = catalog.build_object(o), catalog.build_area(a)
-    model = PlacementModel.from_estimator(fit_neno('shared', data, pair_index, np.arange(data['X'].shape[1]),
-                                                   max_iter))
+    model = train_model(data, pair_index, scenario, max_iter)
     res = {'without': [], 'with': [], 'R0': []}
     with StabilityLabeller(obj, area, LabelSettings(batch=1)) as checker:
         for _ in range(trials):
@@ -128,6 +138,8 @@ def main(argv=None):
     parser.add_argument('--trials', type=int, default=10)
     parser.add_argument('--quick', action='store_true', help='4 pairs, 2 trials, 500 solver iterations')
     parser.add_argument('--max-iter', type=int, default=3000)
+    parser.add_argument('--scenario', choices=('neno', 'seso'), default='neno',
+                        help='NENO shared-sparsity models, or SESO single SVMs')
     parser.add_argument('--all-pairs', action='store_true', help='all 27 pairs, not the 10 tasks of Table 7.3')
     parser.add_argument('--out', default='out/placing/robot.json')
     args = parser.parse_args(argv)
@@ -142,10 +154,12 @@ def main(argv=None):
         pairs = [names.index(n) for n in TABLE_7_3_TASKS]
     trials = 2 if args.quick else args.trials
     t0 = time.time()
-    rows = [run_pair(data, p, trials, rng, 500 if args.quick else args.max_iter) for p in pairs]
+    rows = [run_pair(data, p, trials, rng, 500 if args.quick else args.max_iter, scenario=args.scenario)
+            for p in pairs]
     os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
     with open(args.out, 'w') as f:
-        json.dump({'hyperparameters': HYPER, 'seed': args.seed, 'trials': trials, 'rows': rows}, f, indent=1)
+        json.dump({'hyperparameters': HYPER, 'seed': args.seed, 'trials': trials, 'scenario': args.scenario,
+                   'rows': rows}, f, indent=1)
     print(f'\n| pair | Ps w/o check (%) | Pp w/o check (%) | R0 with check | Ps with check (%) | Pp with check (%) |')
     print('|---|---|---|---|---|---|')
     for r in rows:
