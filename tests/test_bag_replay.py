@@ -47,6 +47,9 @@ def test_recorded_bag_replays_through_perception(launch_graph, tmp_path):
     launch_file = tmp_path / 'perception_only.launch.yaml'
     launch_file.write_text(PERCEPTION_ONLY)
     perception = launch_graph(str(launch_file))
+    # Best-effort samples sent before the subscription exists are gone: wait for the node.
+    assert wait_for(lambda: '[perception_node] [INFO]' in perception.output(), timeout=120), \
+        perception.output()[-3000:]
     context = rclpy.Context()
     rclpy.init(context=context)
     node = rclpy.create_node('bag_replay_probe', context=context)
