@@ -183,3 +183,20 @@ def test_use_sites_do_not_leak_into_the_scene(rooms):
 def test_bad_arguments(args, message):
     with pytest.raises(ValueError, match=message):
         generate_room(*args)
+
+
+def test_generated_scenes_are_those_the_other_packages_were_built_on():
+    """A change of any rule or draw changes the rooms the learners and evaluations used.
+
+    If a change is intended, update the digest and say so in the commit message, so that
+    the users of the data (ilcrf_node, perception_node) re-run what they measured.
+    """
+    import hashlib
+    digest = hashlib.sha256()
+    for room_type in ROOM_TYPES:
+        for seed in (0, 7):
+            digest.update(scene_to_json(generate_room(room_type, seed, 1)).encode())
+    assert digest.hexdigest() == GENERATOR_DIGEST
+
+
+GENERATOR_DIGEST = '7cb25f398a98af55d393dd6ce4c9fed379a713b9ad274995ce7e0999d85c7383'
