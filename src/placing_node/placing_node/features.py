@@ -237,8 +237,9 @@ def _contact_features(placed, obj, rotations, translations, area_points, x, ci, 
     if len(cc):
         zorder = np.lexsort((-cx[:, 2], cc))
         low_idx[cc[zorder]] = zorder  # the last write per group is its lowest point
-    lowest = np.where((low_idx >= 0)[:, None], cx[np.maximum(low_idx, 0)],
-                      np.column_stack([centroid[:, :2], pmin[:, 2]]))
+    lowest = np.column_stack([centroid[:, :2], pmin[:, 2]])
+    if len(cc):
+        lowest = np.where((low_idx >= 0)[:, None], cx[np.maximum(low_idx, 0)], lowest)
     feats = np.column_stack([falling, var_xy, var_z, eig, ratio21, ratio32, com_dist, area_ratio,
                              above, below])
     return feats, lowest
@@ -285,7 +286,7 @@ def _caging_features(x, ci, xc, yc, n, pmin, pmax, extent, height, lowest, radiu
     if len(yc):
         order = np.lexsort((yz, yc))
         top[yc[order]] = order  # last write per group: its highest point
-    phase = np.where(top >= 0, theta[np.maximum(top, 0)], 0.0)
+    phase = np.where(top >= 0, theta[np.maximum(top, 0)], 0.0) if len(yc) else np.zeros(n)
     wedge = 2 * np.pi / s.n_theta
     ia = np.floor(np.mod(theta - phase[yc] + 1e-9, 2 * np.pi) / wedge).astype(int) % s.n_theta
     ir = np.minimum((yr / radius[yc] * s.n_r).astype(int), s.n_r - 1)

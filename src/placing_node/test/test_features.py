@@ -158,3 +158,11 @@ def test_bad_clouds_raise(cloud):
         placement_features(cloud, area, rot, trans)
     with pytest.raises(PlacingInputError):
         placement_features(mug, cloud, rot, trans)
+
+
+def test_a_candidate_far_from_the_area_gets_finite_defaults():
+    f = placement_features(_slab(), _grid(0.1, 0.01, 0.0), np.eye(3)[None],
+                           np.array([[100.0, 0.0, 0.015]]), EXACT)[0]
+    assert np.all(np.isfinite(f))
+    assert f[0] == pytest.approx(FeatureSettings().no_contact_distance)  # no support below
+    assert f[10] == 0.0 and f[32 + 49:64 + 49].sum() == 0.0  # nothing of the area around it
