@@ -16,6 +16,7 @@ from placing_node.candidates import CandidateSettings, sample_candidates
 from placing_node.clouds import PlacingInputError, check_cloud
 from placing_node.features import FeatureSettings, placement_features
 from placing_node.svm import vote
+from placing_node.views import voxel_downsample
 
 
 class PlacementModel:
@@ -76,9 +77,12 @@ class PlacementModel:
 
 @dataclass(frozen=True)
 class RankSettings:
-    """Ranking settings: number of candidates sampled, and the sub-settings."""
+    """Ranking settings: candidates sampled, input bounds (m, points), and the sub-settings."""
 
     n_candidates: int = 300
+    max_object_size: float = 1.5
+    max_area_size: float = 5.0
+    max_area_points: int = 30000
     candidates: CandidateSettings = CandidateSettings()
     features: FeatureSettings = FeatureSettings()
 
@@ -114,12 +118,24 @@ def rank_placements(object_points, area_points, model, top_k, rng, settings=Rank
     ------
     PlacingInputError
         Empty, non-finite or degenerate clouds, an object larger than its
-        area, or no supported placement.
+        area, clouds beyond the size bounds of ``settings`` (which keep
+        memory bounded), or no supported placement.
     """
     object_points = check_cloud(object_points, 'object_points')
     area_points = check_cloud(area_points, 'area_points')
     if top_k < 1:
         raise PlacingInputError(f'top_k: expected >= 1, got {top_k}')
+    obj_size, area_size = np.ptp(object_points, axis=0).max(), np.ptp(area_points, axis=0).max()
+    if obj_size > settings.max_object_size:
+        raise PlacingInputError(f'object_points: {obj_size:.2f} m across, more than the '
+                                f'{settings.max_object_size} m accepted')
+    if area_size > settings.max_area_size:
+        raise PlacingInputError(f'area_points: {area_size:.2f} m across, more than the '
+                                f'{settings.max_area_size} m accepted: crop the cloud to the placing area')
+    area_points = voxel_downsample(area_points, settings.features.area_voxel or 0.01)
+    if len(area_points) > settings.max_area_points:
+        raise PlacingInputError(f'area_points: {len(area_points)} points after a 1 cm voxel grid, more than '
+                                f'the {settings.max_area_points} accepted: crop the cloud to the placing area')
     rot, trans = sample_candidates(object_points, area_points, settings.n_candidates, rng, settings.candidates)
     X = placement_features(object_points, area_points, rot, trans, settings.features)
     scores = model.score(X)

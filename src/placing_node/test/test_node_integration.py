@@ -128,7 +128,7 @@ def test_ranks_placements_and_answers_bad_input(client_node, node_process):
                        (_request([np.full((20, 3), np.nan)], [_plane()]), 'empty'),
                        (_request([np.ones((1, 3))], [_plane()]), 'at least'),
                        (_request([collinear], [_plane()]), 'degenerate'),
-                       (_request([_box(scale=20.0)], [_plane()]), 'larger than its area'),
+                       (_request([_box(scale=15.0)], [_plane()]), 'larger than its area'),
                        (_request([_box(), _box()], [_plane()]), 'exactly one object')):
         bad = _call(client_node, req)
         assert not bad.success and words in bad.message, bad.message

@@ -67,11 +67,15 @@ def test_ranking_returns_the_best_top_k():
     (np.outer(np.linspace(0, 0.1, 30), (1.0, 1.0, 0.0)), None, 'degenerate'),
     (None, np.ones((50, 3)), 'degenerate'),
     ('big', None, 'larger than its area'),
+    ('huge', None, 'more than the 1.5 m'),
+    (None, 'huge', 'crop the cloud'),
 ])
 def test_bad_requests_raise_a_placing_input_error(obj, area, match):
     model = PlacementModel(np.zeros(145), [0.0], ['hand'])
     if isinstance(obj, str):
-        obj = _box() * 20.0
+        obj = _box() * (15.0 if obj == 'big' else 100.0)
+    if isinstance(area, str):
+        area = _plane() * (100.0, 100.0, 1.0)
     obj = _box() if obj is None else obj
     area = _plane() if area is None else area
     with pytest.raises(PlacingInputError, match=match):
