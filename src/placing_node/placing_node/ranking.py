@@ -132,9 +132,9 @@ def rank_placements(object_points, area_points, model, top_k, rng, settings=Rank
     if area_size > settings.max_area_size:
         raise PlacingInputError(f'area_points: {area_size:.2f} m across, more than the '
                                 f'{settings.max_area_size} m accepted: crop the cloud to the placing area')
-    area_points = voxel_downsample(area_points, settings.features.area_voxel or 0.01)
-    if len(area_points) > settings.max_area_points:
-        raise PlacingInputError(f'area_points: {len(area_points)} points after a 1 cm voxel grid, more than '
+    n_voxels = len(voxel_downsample(area_points, 0.01))
+    if n_voxels > settings.max_area_points:
+        raise PlacingInputError(f'area_points: {n_voxels} points after a 1 cm voxel grid, more than '
                                 f'the {settings.max_area_points} accepted: crop the cloud to the placing area')
     rot, trans = sample_candidates(object_points, area_points, settings.n_candidates, rng, settings.candidates)
     X = placement_features(object_points, area_points, rot, trans, settings.features)
