@@ -154,8 +154,7 @@ def closest_distances(points, labels, segment_ids, max_distance=NEIGHBOUR_DISTAN
 
 
 def edge_features(features: SegmentFeatures, points, labels, viewpoint=(0.0, 0.0, 0.0),
-                  max_distance=NEIGHBOUR_DISTANCE_M, max_points=200,
-                  closest=None) -> EdgeFeatures:
+                  max_distance=NEIGHBOUR_DISTANCE_M, max_points=200) -> EdgeFeatures:
     """Pairwise features of neighbouring segments (thesis Eq. 2.1, ``phi_oo``).
 
     Parameters
@@ -172,10 +171,6 @@ def edge_features(features: SegmentFeatures, points, labels, viewpoint=(0.0, 0.0
         Neighbourhood of the closest points.
     max_points : int
         Points per segment for the closest-point search.
-    closest : (pairs, distances), optional
-        :func:`closest_distances` already computed on these labels, with
-        ``segment_ids = arange(n)`` (pairs are then segment ids); pairs of
-        segments without node features are dropped.
 
     Returns
     -------
@@ -196,19 +191,8 @@ def edge_features(features: SegmentFeatures, points, labels, viewpoint=(0.0, 0.0
     viewpoint = np.asarray(viewpoint, dtype=np.float64)
     if viewpoint.shape != (3,) or not np.all(np.isfinite(viewpoint)):
         raise ValueError(f'viewpoint: expected (3,) finite float metres, got {viewpoint!r}')
-    if closest is None:
-        pairs, dist = closest_distances(points.reshape(-1, 3), labels.ravel(),
-                                        features.segment_ids, max_distance=max_distance,
-                                        max_points=max_points)
-    else:
-        ids_pairs, dist = (np.asarray(a) for a in closest)
-        ids_pairs = ids_pairs.reshape(-1, 2)
-        lookup = np.full(int(max(ids_pairs.max(initial=-1), features.segment_ids.max(initial=-1)))
-                         + 2, -1)
-        lookup[features.segment_ids] = np.arange(len(features))
-        pairs = lookup[ids_pairs]
-        keep = (pairs >= 0).all(axis=1)
-        pairs, dist = pairs[keep], dist[keep]
+    pairs, dist = closest_distances(points.reshape(-1, 3), labels.ravel(), features.segment_ids,
+                                    max_distance=max_distance, max_points=max_points)
     # Both orders, as the original writes them.
     a = np.concatenate([pairs[:, 0], pairs[:, 1]])
     b = np.concatenate([pairs[:, 1], pairs[:, 0]])

@@ -39,7 +39,6 @@ distance (off-by-one slips); we use all points and ``N``.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import NamedTuple, Optional
 
 import numpy as np
 
@@ -124,53 +123,7 @@ def _flatten(points, labels, rgb):
     return points, labels, rgb
 
 
-class PointFeatures(NamedTuple):
-    """Per-point quantities the node features need that do not depend on the segmentation.
-
-    For the (strided) cloud as :func:`node_features` reads it, flattened.
-
-    Attributes
-    ----------
-    hsv : (n, 3) float64
-        Hue (degrees), saturation, value of every point (zeros without colour).
-    wall : (n,) float64, metres
-        :func:`distance_from_wall` of every finite point, 0 elsewhere.
-    """
-
-    hsv: np.ndarray
-    wall: np.ndarray
-
-
-def point_features(points, rgb, viewpoint=(0.0, 0.0, 0.0), stride=1) -> PointFeatures:
-    """The segmentation-independent part of :func:`node_features`.
-
-    It can run while the cloud is being segmented (the pipeline does so on
-    its second core) and be handed to :func:`node_features`.
-
-    Parameters
-    ----------
-    points, rgb, viewpoint, stride
-        As for :func:`node_features` (``rgb`` may be None).
-
-    Returns
-    -------
-    PointFeatures
-    """
-    points = np.asarray(points)
-    viewpoint = np.asarray(viewpoint, dtype=np.float64)
-    if points.ndim == 3 and stride > 1:
-        points = points[::stride, ::stride]
-        rgb = None if rgb is None else np.asarray(rgb)[::stride, ::stride]
-    p = points.reshape(-1, 3)
-    finite = finite_rows(p)
-    hsv = rgb_to_hsv(np.asarray(rgb).reshape(-1, 3)) if rgb is not None else np.zeros((len(p), 3))
-    wall = np.zeros(len(p))
-    wall[finite] = distance_from_wall(p[finite].astype(np.float64), viewpoint)
-    return PointFeatures(hsv, wall)
-
-
-def node_features(points, labels, rgb, viewpoint=(0.0, 0.0, 0.0), stride=1,
-                  precomputed: Optional[PointFeatures] = None) -> SegmentFeatures:
+def node_features(points, labels, rgb, viewpoint=(0.0, 0.0, 0.0), stride=1) -> SegmentFeatures:
     """Cornell node features (thesis Eq. 2.1, ``phi_o``) of every segment.
 
     Parameters
@@ -192,8 +145,6 @@ def node_features(points, labels, rgb, viewpoint=(0.0, 0.0, 0.0), stride=1,
         the HOG itself, which always uses the full image) from every
         ``stride``-th row and column, a uniform subsample of each segment.
         1 uses every point, as the original does.
-    precomputed : PointFeatures, optional
-        :func:`point_features` of the same cloud, viewpoint and stride.
 
     Returns
     -------
@@ -229,16 +180,10 @@ def node_features(points, labels, rgb, viewpoint=(0.0, 0.0, 0.0), stride=1,
     starts = np.searchsorted(seg_sorted, np.arange(m)) if m else np.zeros(0, np.intp)
     counts = np.bincount(seg, minlength=m).astype(np.float64)
     pts = p[use][order].astype(np.float64)
-    if precomputed is None:
-        hsv = rgb_to_hsv(col[use][order])
-        wall_of_point = np.zeros(len(p))
-        wall_of_point[finite] = distance_from_wall(p[finite], viewpoint)
-    else:
-        if precomputed.hsv.shape != (len(p), 3) or precomputed.wall.shape != (len(p),):
-            raise ValueError(f'precomputed: expected point features of {len(p)} points (the '
-                             f'cloud at stride {stride}), got {precomputed.hsv.shape}')
-        hsv = precomputed.hsv[use][order]
-        wall_of_point = precomputed.wall
+    hsv = rgb_to_hsv(col[use][order])
+    wall = distance_from_wall(p[finite], viewpoint)
+    wall_of_point = np.zeros(len(p))
+    wall_of_point[finite] = wall
     wall_seg = wall_of_point[use][order]
 
     def seg_sum(columns):

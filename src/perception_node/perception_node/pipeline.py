@@ -5,14 +5,13 @@ with a frozen :class:`PerceptionParams`, so that they measure the same thing.
 """
 from __future__ import annotations
 
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import asdict, dataclass, fields
 from typing import Optional
 
 import numpy as np
 
-from .edge_features import EdgeFeatures, closest_distances, edge_features
-from .features import SegmentFeatures, node_features, point_features
+from .edge_features import EdgeFeatures, edge_features
+from .features import SegmentFeatures, node_features
 from .region_growing import RegionGrowing
 from .segment_geometry import SegmentGeometry
 
@@ -126,25 +125,13 @@ def segment_scene(points, rgb, viewpoint, params: PerceptionParams = PerceptionP
     if not isinstance(params, PerceptionParams):
         raise TypeError(f'params: expected PerceptionParams, got {type(params).__name__}')
     points = np.asarray(points)
-    s = params.feature_stride
-    # Two cores: the segmentation-independent point features are computed
-    # on a second thread while the region growing runs, and the closest-
-    # point search of the edges while the node features are computed (numpy
-    # and SciPy release the GIL in their loops).
-    with ThreadPoolExecutor(max_workers=1) as pool:
-        ahead = pool.submit(point_features, points, rgb, viewpoint, s)
-        rg = params.region_growing()
-        labels = rg.fit_predict(points, viewpoint)
+    labels = params.region_growing().fit_predict(points, viewpoint)
+    nodes = node_features(points, labels, rgb, viewpoint, stride=params.feature_stride)
+    edges = None
+    if params.edge_features:
+        s = params.feature_stride
         sub_p, sub_l = (points[::s, ::s], labels[::s, ::s]) if points.ndim == 3 else (points, labels)
-        closest = None
-        if params.edge_features:
-            closest = pool.submit(closest_distances, sub_p.reshape(-1, 3), sub_l.ravel(),
-                                  np.arange(rg.n_segments_), max_points=params.edge_max_points)
-        nodes = node_features(points, labels, rgb, viewpoint, stride=s, precomputed=ahead.result())
-        edges = None
-        if closest is not None:
-            edges = edge_features(nodes, sub_p, sub_l, viewpoint, max_points=params.edge_max_points,
-                                  closest=closest.result())
+        edges = edge_features(nodes, sub_p, sub_l, viewpoint, max_points=params.edge_max_points)
     return SceneSegmentation(labels, nodes, edges)
 
 

@@ -70,18 +70,3 @@ def test_all_nan_frame_gives_no_segments():
     assert scene.n_segments == 0 and len(scene.edges) == 0
     assert segment_geometries(pts, scene) == []
 
-
-def test_threaded_pipeline_equals_the_sequential_calls():
-    from perception_node.edge_features import edge_features
-    from perception_node.features import node_features, point_features
-    pts, rgb, _ = _scene()
-    params = PerceptionParams()
-    scene = segment_scene(pts, rgb, EYE, params)
-    nodes = node_features(pts, scene.labels, rgb, EYE, stride=2)
-    np.testing.assert_array_equal(scene.nodes.values, nodes.values)
-    edges = edge_features(nodes, pts[::2, ::2], scene.labels[::2, ::2], EYE, max_points=100)
-    np.testing.assert_array_equal(scene.edges.pairs, edges.pairs)
-    np.testing.assert_allclose(scene.edges.values, edges.values)
-    pre = point_features(pts, rgb, EYE, stride=3)
-    with pytest.raises(ValueError, match='precomputed'):
-        node_features(pts, scene.labels, rgb, EYE, stride=2, precomputed=pre)
