@@ -1,0 +1,47 @@
+"""The node's parameter handling (no DDS: the config is built from a plain dict)."""
+import pytest
+
+node = pytest.importorskip('perception_node.node',
+                           reason='rclpy / scene_interfaces not importable: source ros2_ws/env.sh')
+
+
+def _values(**overrides):
+    values = {name: default for name, (default, _) in node._all_parameters().items()}
+    values.update(overrides)
+    return values
+
+
+def test_defaults_build_a_config_with_the_pipeline_defaults():
+    from perception_node.pipeline import PerceptionParams
+    config = node._config_from(_values())
+    assert config.method == 'region_growing'
+    assert config.perception == PerceptionParams()
+    assert config.sensor_position == (0.0, 0.0, 1.6)
+
+
+def test_every_pipeline_parameter_is_declared_with_a_description():
+    from perception_node.pipeline import PerceptionParams
+    declared = node._all_parameters()
+    for name in PerceptionParams().as_dict():
+        assert node.RG_PREFIX + name in declared
+        assert declared[node.RG_PREFIX + name][1]
+
+
+@pytest.mark.parametrize('overrides, match', [
+    ({'method': 'magic'}, 'method'),
+    ({'max_points': 0}, 'max_points'),
+    ({'sensor_position': [0.0, 1.0]}, 'sensor_position'),
+    ({'marker_stride': 0}, 'marker_stride'),
+    ({'region_growing.angle_threshold_deg': 95.0}, 'angle_threshold_deg'),
+    ({'region_growing.feature_stride': 0}, 'feature_stride'),
+    ({'cluster_eps': -1.0}, 'cluster_eps'),
+])
+def test_bad_parameters_are_refused_naming_them(overrides, match):
+    with pytest.raises(ValueError, match=match):
+        node._config_from(_values(**overrides))
+
+
+def test_region_growing_parameters_reach_the_pipeline():
+    config = node._config_from(_values(**{'region_growing.stride': 2,
+                                          'region_growing.edge_features': False}))
+    assert config.perception.stride == 2 and config.perception.edge_features is False
