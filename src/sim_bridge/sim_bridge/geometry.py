@@ -121,14 +121,13 @@ def points_in_polygon(points_xy: np.ndarray, vertices: np.ndarray) -> np.ndarray
     """
     p = np.atleast_2d(np.asarray(points_xy, dtype=float))
     v = np.asarray(vertices, dtype=float)
-    inside = np.zeros(len(p), dtype=bool)
-    x, y = p[:, 0], p[:, 1]
-    for (x0, y0), (x1, y1) in zip(v, np.roll(v, -1, axis=0)):
-        crosses = (y0 > y) != (y1 > y)
-        with np.errstate(divide='ignore', invalid='ignore'):
-            x_at = x0 + (y - y0) * (x1 - x0) / (y1 - y0)
-        inside ^= crosses & (x < x_at)
-    return inside
+    w = np.roll(v, -1, axis=0)
+    x, y = p[:, 0:1], p[:, 1:2]                     # (n, 1) against the (m,) edges
+    x0, y0, x1, y1 = v[:, 0], v[:, 1], w[:, 0], w[:, 1]
+    crosses = (y0 > y) != (y1 > y)
+    with np.errstate(divide='ignore', invalid='ignore'):
+        x_at = x0 + (y - y0) * (x1 - x0) / (y1 - y0)
+    return (np.count_nonzero(crosses & (x < x_at), axis=1) % 2).astype(bool)
 
 
 def rectangle_inside_polygon(corners: np.ndarray, vertices: np.ndarray, margin: float = 0.0) -> bool:
@@ -153,13 +152,11 @@ def rectangle_inside_polygon(corners: np.ndarray, vertices: np.ndarray, margin: 
 def distance_to_polygon_boundary(point_xy, vertices: np.ndarray) -> float:
     """Distance (metres) from a point to the nearest polygon edge."""
     p = np.asarray(point_xy, dtype=float)[:2]
-    v = np.asarray(vertices, dtype=float)
-    best = math.inf
-    for a, b in zip(v, np.roll(v, -1, axis=0)):
-        ab = b - a
-        t = np.clip(np.dot(p - a, ab) / max(np.dot(ab, ab), 1e-18), 0.0, 1.0)
-        best = min(best, float(np.linalg.norm(a + t * ab - p)))
-    return best
+    a = np.asarray(vertices, dtype=float)
+    ab = np.roll(a, -1, axis=0) - a
+    t = np.clip(((p - a) * ab).sum(axis=1) / np.maximum((ab * ab).sum(axis=1), 1e-18), 0.0, 1.0)
+    d = a + t[:, None] * ab - p
+    return float(np.sqrt((d * d).sum(axis=1)).min())
 
 
 def wrap_angle(angle: float) -> float:

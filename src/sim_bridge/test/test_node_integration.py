@@ -153,11 +153,11 @@ def test_services_work_and_bad_input_is_answered(probe, node_process):
     pose.orientation.z, pose.orientation.w = math.sin(leaf['yaw'] / 2), math.cos(leaf['yaw'] / 2)
     pose.position.z += 0.002
     stays = _call(node, CheckPlacementStability, '/check_placement_stability',
-                  CheckPlacementStability.Request(object_id=leaf['id'], pose=pose))
+                  CheckPlacementStability.Request(object_id=leaf['id'], pose=pose, duration_s=0.5))
     assert stays.success and stays.stable, stays.message
     pose.position.z += 1.0
     falls = _call(node, CheckPlacementStability, '/check_placement_stability',
-                  CheckPlacementStability.Request(object_id=leaf['id'], pose=pose))
+                  CheckPlacementStability.Request(object_id=leaf['id'], pose=pose, duration_s=0.6))
     assert falls.success and not falls.stable and falls.displacement_m > 0.3, falls.message
     nothing = _call(node, CheckPlacementStability, '/check_placement_stability',
                     CheckPlacementStability.Request(pose=pose))

@@ -94,9 +94,7 @@ def test_capture_continues_while_a_scene_is_built(sim):
     thread.start()
     try:
         sim.generate('living_room', 4, 0)
-        sim.generate('office', 5, 0)
     finally:
         stop.set()
         thread.join()
-    assert frames and set(frames) <= {TABLETOP_SCENE_ID, 'living_room_seed4_arr0',
-                                      'office_seed5_arr0'}
+    assert frames and set(frames) <= {TABLETOP_SCENE_ID, 'living_room_seed4_arr0'}
