@@ -56,7 +56,8 @@ _PARAMETERS = {
     'method': ('region_growing', 'Segmenter: "region_growing" (thesis Sec. 2.1, with the Cornell '
                                  'features) or "plane_clustering" (RANSAC planes + DBSCAN, no '
                                  'features).'),
-    'max_points': (2_000_000, 'Largest cloud accepted, points; larger clouds are refused (bounded memory).'),
+    'max_points': (2_000_000, 'Largest cloud accepted, points; larger clouds are refused '
+                              '(bounded memory).'),
     'sensor_position': ([0.0, 0.0, 1.6], 'Sensor position [x, y, z] in the cloud frame, metres, '
                                          'used until camera/pose gives one.'),
     'marker_stride': (8, 'Draw every n-th point of each segment in segment_markers (>= 1).'),
@@ -80,7 +81,8 @@ _RG_DESCRIPTIONS = {
     'window': 'Odd normal-estimation window on that grid, pixels (>= 3).',
     'adaptive_range_m': 'Range beyond which the window grows with range, metres (0: off).',
     'max_window_scale': 'Largest growth of the window (>= 1).',
-    'relaxed_curvature_threshold': 'Second-pass curvature threshold for small curved objects (0: off).',
+    'relaxed_curvature_threshold': 'Second-pass curvature threshold for small curved objects '
+                                   '(0: off).',
     'relaxed_angle_threshold_deg': 'Second-pass normal-angle threshold, degrees.',
     'absorb_rounds': 'Rings of border points regions absorb (>= 0).',
     'cluster_remainder': 'Group what no region took by continuity alone.',

@@ -300,7 +300,8 @@ def unorganised_normals(points, radius=0.05, max_nn=30, viewpoint=(0.0, 0.0, 0.0
         return NormalField(normals, curvature)
     pv = points[valid].astype(np.float64)
     pcd = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(pv))
-    pcd.estimate_covariances(o3d.geometry.KDTreeSearchParamHybrid(radius=radius, max_nn=int(max_nn)))
+    search = o3d.geometry.KDTreeSearchParamHybrid(radius=radius, max_nn=int(max_nn))
+    pcd.estimate_covariances(search)
     cov = np.asarray(pcd.covariances)
     second = (cov[:, 0, 0], cov[:, 0, 1], cov[:, 0, 2], cov[:, 1, 1], cov[:, 1, 2], cov[:, 2, 2])
     # Open3D leaves a neighbourhood of fewer than 3 points as the zero (or

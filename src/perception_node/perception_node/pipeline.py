@@ -130,7 +130,10 @@ def segment_scene(points, rgb, viewpoint, params: PerceptionParams = PerceptionP
     edges = None
     if params.edge_features:
         s = params.feature_stride
-        sub_p, sub_l = (points[::s, ::s], labels[::s, ::s]) if points.ndim == 3 else (points, labels)
+        if points.ndim == 3:
+            sub_p, sub_l = points[::s, ::s], labels[::s, ::s]
+        else:
+            sub_p, sub_l = points, labels
         edges = edge_features(nodes, sub_p, sub_l, viewpoint, max_points=params.edge_max_points)
     return SceneSegmentation(labels, nodes, edges)
 

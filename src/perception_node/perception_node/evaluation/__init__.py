@@ -1,1 +1,4 @@
-"""Evaluation and benchmark programs of perception_node (``python -m perception_node.evaluation.<name>``)."""
+"""Evaluation and benchmark programs of perception_node.
+
+Run as ``python -m perception_node.evaluation.<name> --help``.
+"""

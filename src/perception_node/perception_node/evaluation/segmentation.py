@@ -114,7 +114,7 @@ def _table(totals, stream):
 
 
 def _overrides(items, parser):
-    """``['absorb_rounds=2', ...]`` -> keyword arguments of PerceptionParams, typed like the defaults."""
+    """``['absorb_rounds=2', ...]`` -> PerceptionParams keyword arguments, typed like the defaults."""
     defaults = PerceptionParams().as_dict()
     out = {}
     for item in items:
