@@ -24,7 +24,8 @@ def test_signed_area_and_boundary_distance():
     assert distance_to_polygon_boundary((1.0, 1.0), L_SHAPE) == pytest.approx(1.0)
     assert distance_to_polygon_boundary((3.0, 3.0), L_SHAPE) == pytest.approx(1.0)
     assert distance_to_polygon_boundary((5.0, 3.0), L_SHAPE) == pytest.approx(math.sqrt(2))
-    assert distance_to_polygon_boundary((1.5, 1.9), L_SHAPE) == pytest.approx(0.5)
+    assert distance_to_polygon_boundary((3.5, 1.0), L_SHAPE) == pytest.approx(0.5)
+    assert distance_to_polygon_boundary((1.5, 1.9), L_SHAPE) == pytest.approx(math.hypot(0.5, 0.1))
 
 
 def test_rectangle_inside_polygon_catches_the_notch_and_margins():
