@@ -322,6 +322,11 @@ class RegionGrowing:
         self.n_segments_ = int(keep.sum())
 
     def _fit_unorganised(self, points, viewpoint):
+        # Voxel centroids by a linear voxel key and np.unique, not Open3D's
+        # voxel_down_sample: the point -> voxel map is needed to hand the
+        # regions back, and Open3D's trace variant returns it as Python lists.
+        # Normals come from Open3D's KD-tree covariances; the neighbour graph
+        # from one vectorised SciPy KD-tree query.
         n = len(points)
         flat = points.astype(np.float64, copy=False)
         valid = finite_rows(flat)
