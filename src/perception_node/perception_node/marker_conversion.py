@@ -86,9 +86,7 @@ def add_edges(msg: SegmentArray, pairs, values, names) -> SegmentArray:
     names : sequence of str, length f
     """
     pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
-    values = np.asarray(values, dtype=np.float32).reshape(len(pairs), -1)
-    if values.shape[1] != len(names) and len(pairs):
-        raise ValueError(f'values: expected {len(names)} columns, got {values.shape[1]}')
+    values = np.asarray(values, dtype=np.float32).reshape(len(pairs), len(names))
     msg.edge_feature_names = list(names)
     msg.edges = [SegmentEdge(source=int(a), target=int(b), features=row)
                  for (a, b), row in zip(pairs, values)]
