@@ -45,3 +45,27 @@ def test_region_growing_parameters_reach_the_pipeline():
     config = node._config_from(_values(**{'region_growing.stride': 2,
                                           'region_growing.edge_features': False}))
     assert config.perception.stride == 2 and config.perception.edge_features is False
+
+
+def test_segment_handles_a_cloud_without_segments_and_an_unorganised_cloud():
+    import numpy as np
+    import rclpy
+    from std_msgs.msg import Header
+
+    from perception_node.pointcloud2 import arrays_to_cloud
+
+    rclpy.init()
+    try:
+        perception = node.PerceptionNode()
+        try:
+            few = np.random.default_rng(0).normal(size=(50, 3)).astype(np.float32)
+            out, points, labels = perception.segment(arrays_to_cloud(few, header=Header(
+                frame_id='world')))
+            assert len(out.segments) == 0 and len(out.edges) == 0
+            assert out.method == 'smoothness_region_growing' and labels.shape == (50,)
+            with pytest.raises(ValueError, match='no finite point'):
+                perception.segment(arrays_to_cloud(np.full((4, 5, 3), np.nan, np.float32)))
+        finally:
+            perception.destroy_node()
+    finally:
+        rclpy.try_shutdown()
