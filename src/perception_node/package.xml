@@ -18,6 +18,9 @@
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-open3d</exec_depend>
 
+  <!-- evaluation figures only -->
+  <exec_depend>python3-matplotlib</exec_depend>
+
   <test_depend>python3-pytest</test_depend>
 
   <export>
