@@ -56,6 +56,7 @@ def test_action_label_parser(tmp_path):
                       's01_e02': {'walk': (5, 6)}}
 
 
+@pytest.mark.data
 def test_real_utkinect_poses_are_upright():
     if not (default_data_dir() / 'utkinect').is_dir():
         pytest.skip(f'UTKinect data not found under {default_data_dir()} (set SHARED_DATA_DIR)')
