@@ -175,7 +175,17 @@ def plot_room(model, library, labelled, classes, path, seed=0):
     plt.close(fig)
 
 
-def plot_sweep(path_json, out, xlabel, log_x):
+def _ilcrf_reference(alpha_json):
+    """ILCRF's mean location difference at alpha_h = 1 per scenario, from an alpha_h sweep."""
+    report = json.loads(Path(alpha_json).read_text())
+    values = report['sweep']['values']
+    if 1 not in values and 1.0 not in values:
+        return {}
+    per = next(iter(report['sweep']['results'][values.index(1)].values()))
+    return {s: float(np.mean(per[s]['location'])) for s in per}
+
+
+def plot_sweep(path_json, out, xlabel, log_x, reference=None):
     report = json.loads(Path(path_json).read_text())
     values = report['sweep']['values']
     fig, ax = plt.subplots(figsize=(4.5, 3.2))
@@ -191,6 +201,10 @@ def plot_sweep(path_json, out, xlabel, log_x):
             name = next(iter(report['sweep']['results'][0]))
             ax.errorbar(values, means, yerr=stds, fmt=style, capsize=3,
                         label=f'{name.upper()}-{scenario}')
+    for scenario, colour in (('empty', 'C0'), ('partial', 'C1')):
+        if reference and scenario in reference:
+            ax.axhline(reference[scenario], color=colour, ls=':', lw=1.5,
+                       label=f'ILCRF-{scenario} (alpha_h = 1)')
     if log_x:
         ax.set_xscale('log')
     ax.set_xlabel(xlabel)
@@ -212,8 +226,12 @@ def main(argv=None):
     parser.add_argument('--alpha-sweep', type=Path, default=None)
     parser.add_argument('--data-dir', type=Path, default=default_data_dir(),
                         help='shared data folder (unused: the rooms are generated)')
+    parser.add_argument('--only-sweeps', action='store_true', help='only the two sweep plots')
     args = parser.parse_args(argv)
     args.out_dir.mkdir(parents=True, exist_ok=True)
+    if args.only_sweeps:
+        _sweep_figures(args)
+        return
     model = ILCRF.load(args.model)
     library = PoseLibrary.default()
     wanted = ['monitor', 'keyboard', 'mouse', 'laptop', 'tv', 'cushion', 'book', 'pan', 'shoe',
@@ -232,9 +250,14 @@ def main(argv=None):
               args.out_dir / 'arrangement_room_humans_office.png', seed=args.seed)
     plot_room(model, library, test[1], ['cushion', 'tv'],
               args.out_dir / 'arrangement_room_humans_living.png', seed=args.seed)
+    _sweep_figures(args)
+
+
+def _sweep_figures(args):
+    reference = _ilcrf_reference(args.alpha_sweep) if args.alpha_sweep else None
     if args.k_sweep:
         plot_sweep(args.k_sweep, args.out_dir / 'arrangement_flcrf_K.png',
-                   'number of human skeletons K (FLCRF)', False)
+                   'number of human skeletons K (FLCRF)', False, reference)
     if args.alpha_sweep:
         plot_sweep(args.alpha_sweep, args.out_dir / 'arrangement_alpha_h.png', 'alpha_h', True)
 
