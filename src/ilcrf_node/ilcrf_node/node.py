@@ -39,6 +39,7 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from scene_interfaces.msg import HumanPoseArray
 from scene_interfaces.srv import ArrangeObjects, LabelScene
+from std_msgs.msg import Header
 from visualization_msgs.msg import MarkerArray
 
 from .conversions import (heatmaps_to_msgs, humans_to_markers, humans_to_msgs, placements_to_msgs,
@@ -170,7 +171,6 @@ class IlcrfNode(Node):
         return response
 
     def _header(self, frame_id):
-        from std_msgs.msg import Header
         return Header(stamp=self.get_clock().now().to_msg(), frame_id=frame_id)
 
 
