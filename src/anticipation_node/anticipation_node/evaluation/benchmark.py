@@ -33,6 +33,9 @@ def main(argv=None):
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--horizon", type=float, default=10.0, help="seconds anticipated")
     ap.add_argument("--repeats", type=int, default=20)
+    ap.add_argument("--keyframe-s", type=float, default=0.5,
+                    help="spacing of the Eq. 6.9 poses of the hand model, seconds")
+    ap.add_argument("--hand-only", action="store_true", help="skip the CAD-120 label model")
     ap.add_argument("--quick", action="store_true", help="fewer repeats, smaller models")
     args = ap.parse_args(argv)
     reps = 5 if args.quick else args.repeats
@@ -45,6 +48,7 @@ def main(argv=None):
     train = [u for u, _ in data if u.group > 2]
     test = [u for u, _ in data if u.group <= 2]
     hand = HandTrajectoryAnticipator(human_model="gplvm", n_components=2, horizon_s=args.horizon,
+                                     keyframe_s=args.keyframe_s,
                                      n_active=100 if args.quick else 250,
                                      max_iter=50 if args.quick else 200, n_calibration=10,
                                      model_weight=0.01, random_state=args.seed).fit(train)
@@ -60,6 +64,8 @@ def main(argv=None):
           f"Eq. 6.9 poses every {hand.keyframe_s:g} s): {med:.3f} s ({mx:.3f} s) -> "
           f"{args.horizon / med:.1f}x real time (goal >= 10x; thesis 1.12x on 16 cores)")
 
+    if args.hand_only:
+        return
     from ..activity_anticipation import ActivityAnticipator
     from ..cad120 import load_cad120_boxes
     videos = load_cad120_boxes(args.data_dir)
