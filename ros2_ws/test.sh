@@ -11,6 +11,9 @@ set -u
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
 # A domain of this run's own (50-99), so that parallel runs do not hear each other.
 export ROS_DOMAIN_ID="${HH_TEST_DOMAIN_ID:-$(( 50 + RANDOM % 50 ))}"
+# One BLAS thread per process: the tests start several processes on 2 cores, and
+# OpenBLAS's own threads oversubscribe them (small-matrix code ran ~50x slower).
+export OPENBLAS_NUM_THREADS="${OPENBLAS_NUM_THREADS:-1}"
 echo "[test] ROS_DOMAIN_ID=$ROS_DOMAIN_ID, discovery on loopback"
 cd "$(dirname "$WS")"
 exec python -m pytest "$@"
