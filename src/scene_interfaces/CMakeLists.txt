@@ -32,6 +32,9 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "srv/LoadScene.srv"
   "srv/GenerateScene.srv"
   "srv/CheckPlacementStability.srv"
+  "srv/AddObject.srv"
+  "srv/RemoveObject.srv"
+  "srv/SetCameraPose.srv"
   "action/ExecutePlacements.action"
   DEPENDENCIES builtin_interfaces std_msgs geometry_msgs sensor_msgs
 )

@@ -42,10 +42,15 @@ def world_cloud(frame: KinectFrame, header: Header) -> PointCloud2:
     return arrays_to_cloud(frame.points_world, frame.rgb, header)
 
 
+def pose_from_matrix(transform: np.ndarray) -> Pose:
+    """(4, 4) rigid transform -> geometry_msgs/Pose."""
+    pose = Pose()
+    t = transform[:3, 3]
+    pose.position.x, pose.position.y, pose.position.z = (float(v) for v in t)
+    pose.orientation = rotation_to_quaternion(transform[:3, :3])
+    return pose
+
+
 def camera_pose(frame: KinectFrame, header: Header) -> PoseStamped:
     """Pose of the optical frame in the world frame."""
-    pose = Pose()
-    t = frame.camera_to_world[:3, 3]
-    pose.position.x, pose.position.y, pose.position.z = (float(v) for v in t)
-    pose.orientation = rotation_to_quaternion(frame.camera_to_world[:3, :3])
-    return PoseStamped(header=header, pose=pose)
+    return PoseStamped(header=header, pose=pose_from_matrix(frame.camera_to_world))

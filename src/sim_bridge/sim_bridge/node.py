@@ -14,16 +14,19 @@ Services (one at a time; the camera keeps publishing while they run)
     ``reset_scene``    std_srvs/Trigger: rebuild the current scene from its description
     ``load_scene``     scene_interfaces/LoadScene: a scene file (``path``) or JSON
     ``generate_scene`` scene_interfaces/GenerateScene: a procedural room by type and seed
-    ``add_object``     scene_interfaces/LoadScene: ``scene_json`` holds one object, an item
-                       of the scene format (docs/scene_format.md)
-    ``remove_object``  scene_interfaces/LoadScene: ``scene_json`` is ``{"id": "<object id>"}``
+    ``add_object``     scene_interfaces/AddObject: one object, an item of the scene format
+                       (docs/scene_format.md), as JSON
+    ``remove_object``  scene_interfaces/RemoveObject: an object by its id
+    ``set_camera_pose`` scene_interfaces/SetCameraPose: move the camera (eye and look-at
+                       point); the same as setting the camera parameters
     ``check_placement_stability`` scene_interfaces/CheckPlacementStability: drop a scene
                        object (``object_id``; ``pose`` is its bottom-centre frame) or a cloud
                        (``object.cloud``, in the object's own frame, placed by ``pose``) in a
                        private copy of the scene and report whether it stays
 Moving the camera
-    set the parameters ``camera_eye`` and/or ``camera_target`` (``ros2 param set``); a pose
-    outside the room or inside furniture is refused with the reason.
+    call ``set_camera_pose``, or set the parameters ``camera_eye`` and/or ``camera_target``
+    (``ros2 param set``); a pose outside the room or inside furniture is refused with the
+    reason.
 """
 from __future__ import annotations
 
@@ -42,7 +45,8 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from scene_interfaces.msg import SceneGroundTruth
-from scene_interfaces.srv import CheckPlacementStability, GenerateScene, LoadScene
+from scene_interfaces.srv import (AddObject, CheckPlacementStability, GenerateScene,
+                                  LoadScene, RemoveObject, SetCameraPose)
 from sensor_msgs.msg import CameraInfo, Image, PointCloud2
 from std_msgs.msg import Header
 from std_srvs.srv import Trigger
@@ -141,8 +145,10 @@ class SimBridgeNode(Node):
         self.create_service(LoadScene, 'load_scene', self._on_load, callback_group=services)
         self.create_service(GenerateScene, 'generate_scene', self._on_generate,
                             callback_group=services)
-        self.create_service(LoadScene, 'add_object', self._on_add_object, callback_group=services)
-        self.create_service(LoadScene, 'remove_object', self._on_remove_object,
+        self.create_service(AddObject, 'add_object', self._on_add_object, callback_group=services)
+        self.create_service(RemoveObject, 'remove_object', self._on_remove_object,
+                            callback_group=services)
+        self.create_service(SetCameraPose, 'set_camera_pose', self._on_set_camera_pose,
                             callback_group=services)
         self.create_service(CheckPlacementStability, 'check_placement_stability',
                             self._on_check_stability, callback_group=services)
@@ -232,18 +238,23 @@ class SimBridgeNode(Node):
         return response
 
     def _on_add_object(self, request, response):
-        return self._answer(response, self._sim.add_object, request.scene_json)
+        return self._answer(response, self._sim.add_object, request.object_json)
 
     def _on_remove_object(self, request, response):
-        def remove(text):
-            try:
-                data = json.loads(text)
-            except json.JSONDecodeError:
-                raise ValueError('scene_json: expected {"id": "<object id>"}') from None
-            if not isinstance(data, dict) or not isinstance(data.get('id'), str):
-                raise ValueError('scene_json: expected {"id": "<object id>"}')
-            return self._sim.remove_object(data['id'])
-        return self._answer(response, remove, request.scene_json)
+        return self._answer(response, self._sim.remove_object, request.object_id)
+
+    def _on_set_camera_pose(self, request, response):
+        """Move the camera through its parameters, so that they always show where it is."""
+        eye = [float(request.eye.x), float(request.eye.y), float(request.eye.z)]
+        target = [float(request.target.x), float(request.target.y), float(request.target.z)]
+        result = self.set_parameters_atomically([Parameter('camera_eye', value=eye),
+                                                 Parameter('camera_target', value=target)])
+        response.success = result.successful
+        response.message = (f'camera at ({eye[0]:.2f}, {eye[1]:.2f}, {eye[2]:.2f}) m'
+                            if result.successful else result.reason)
+        pose = self._sim.camera_pose
+        response.camera_pose = image_conversion.pose_from_matrix(pose)
+        return response
 
     def _on_check_stability(self, request, response):
         p, q = request.pose.position, request.pose.orientation

@@ -135,16 +135,17 @@ def test_services_work_and_bad_input_is_answered(probe, node_process):
 
     supports = {o['support'] for o in scene['objects']}
     leaf = next(o for o in scene['objects'] if o['id'] not in supports)
-    removed = _call(node, LoadScene, '/remove_object',
-                    LoadScene.Request(scene_json=json.dumps({'id': leaf['id']})))
-    assert removed.success, removed.message
-    again = _call(node, LoadScene, '/remove_object',
-                  LoadScene.Request(scene_json=json.dumps({'id': leaf['id']})))
+    from scene_interfaces.srv import AddObject, RemoveObject
+    removed = _call(node, RemoveObject, '/remove_object', RemoveObject.Request(object_id=leaf['id']))
+    assert removed.success and removed.scene_id == ok.scene_id, removed.message
+    again = _call(node, RemoveObject, '/remove_object', RemoveObject.Request(object_id=leaf['id']))
     assert not again.success and leaf['id'] in again.message
-    added = _call(node, LoadScene, '/add_object', LoadScene.Request(scene_json=json.dumps(leaf)))
+    added = _call(node, AddObject, '/add_object', AddObject.Request(object_json=json.dumps(leaf)))
     assert added.success, added.message
-    clash = _call(node, LoadScene, '/add_object', LoadScene.Request(scene_json=json.dumps(leaf)))
+    clash = _call(node, AddObject, '/add_object', AddObject.Request(object_json=json.dumps(leaf)))
     assert not clash.success
+    malformed = _call(node, AddObject, '/add_object', AddObject.Request(object_json='{"class"'))
+    assert not malformed.success and malformed.message
 
     from geometry_msgs.msg import Pose
     from scene_interfaces.srv import CheckPlacementStability
@@ -187,6 +188,22 @@ def test_camera_moves_and_refuses_poses_outside_the_room(probe, node_process):
     outside = set_eye([max(xs) + 5.0, max(ys) + 5.0, 1.5]).results[0]
     assert not outside.successful and 'outside the room' in outside.reason
     assert node_process.poll() is None
+
+    from geometry_msgs.msg import Point
+    from scene_interfaces.srv import SetCameraPose
+    centre = Point(x=(min(xs) + max(xs)) / 2, y=(min(ys) + max(ys)) / 2, z=1.5)
+    far = Point(x=max(xs) + 5.0, y=max(ys) + 5.0, z=1.5)
+    refused = _call(node, SetCameraPose, '/set_camera_pose', SetCameraPose.Request(eye=far, target=centre))
+    assert not refused.success and 'outside the room' in refused.message
+    for eye in ([0.9, 0.5], [0.5, 0.9]):   # two spots near the room's centre, one must be free
+        eye = Point(x=centre.x + eye[0] - 0.7, y=centre.y + eye[1] - 0.7, z=1.6)
+        moved = _call(node, SetCameraPose, '/set_camera_pose',
+                      SetCameraPose.Request(eye=eye, target=Point(x=centre.x, y=centre.y, z=0.5)))
+        if moved.success:
+            break
+    assert moved.success, moved.message
+    p = moved.camera_pose.position
+    assert abs(p.x - eye.x) < 1e-6 and abs(p.y - eye.y) < 1e-6 and abs(p.z - eye.z) < 1e-6
 
 
 def test_publishing_continues_while_services_run(probe, node_process):
