@@ -36,6 +36,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "srv/RemoveObject.srv"
   "srv/SetCameraPose.srv"
   "action/ExecutePlacements.action"
+  "action/ArrangeObjects.action"
   DEPENDENCIES builtin_interfaces std_msgs geometry_msgs sensor_msgs
 )
 

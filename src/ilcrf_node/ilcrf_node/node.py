@@ -12,6 +12,12 @@ label_scene (scene_interfaces/srv/LabelScene)
     Scene labelling (Sec. 5.1) is not part of this release: answered with
     success=False and a message.
 
+Actions
+-------
+arrange_objects (scene_interfaces/action/ArrangeObjects)
+    The same as a goal, for large rooms: feedback after every Gibbs sweep
+    (sweep, total sweeps, number of humans), cancel between sweeps.
+
 Topics
 ------
 hallucinated_humans (visualization_msgs/MarkerArray)
@@ -33,10 +39,12 @@ from importlib import resources
 
 import rclpy
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
-from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
+from rclpy.action import ActionServer, CancelResponse
+from rclpy.callback_groups import MutuallyExclusiveCallbackGroup, ReentrantCallbackGroup
 from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from scene_interfaces.action import ArrangeObjects as ArrangeObjectsAction
 from scene_interfaces.msg import HumanPoseArray
 from scene_interfaces.srv import ArrangeObjects, LabelScene
 from std_msgs.msg import Header
@@ -84,6 +92,10 @@ def _check(name, value):
     return None
 
 
+class ArrangementCancelled(Exception):
+    """The client cancelled an arrange_objects goal between two Gibbs sweeps."""
+
+
 class IlcrfNode(Node):
     """Serve scene arrangement with the ILCRF."""
 
@@ -103,6 +115,12 @@ class IlcrfNode(Node):
         slow = MutuallyExclusiveCallbackGroup()
         self.create_service(LabelScene, 'label_scene', self._not_available)
         self.create_service(ArrangeObjects, 'arrange_objects', self._arrange, callback_group=slow)
+        self._action = ActionServer(self, ArrangeObjectsAction, 'arrange_objects',
+                                    execute_callback=self._execute_arrangement,
+                                    cancel_callback=lambda _goal: CancelResponse.ACCEPT,
+                                    # reentrant: a cancel request must be served while a
+                                    # goal executes; the lock serialises the sampler
+                                    callback_group=ReentrantCallbackGroup())
         params = self._params()
         try:
             self._load(params.model_path)
@@ -137,6 +155,33 @@ class IlcrfNode(Node):
         return response
 
     def _arrange(self, request, response):
+        """Service: run Algorithm 2 and fill the response."""
+        return self._run_arrangement(request, response)
+
+    def _execute_arrangement(self, goal_handle):
+        """Action: the same, with feedback after every sweep and cancel between sweeps."""
+        def on_sweep(sweep, n_sweeps, n_humans):
+            if goal_handle.is_cancel_requested:
+                raise ArrangementCancelled(f"cancelled after sweep {sweep + 1} of {n_sweeps}")
+            goal_handle.publish_feedback(ArrangeObjectsAction.Feedback(
+                sweep=int(sweep) + 1, total_sweeps=int(n_sweeps), humans=int(n_humans)))
+
+        result = ArrangeObjectsAction.Result()
+        try:
+            self._run_arrangement(goal_handle.request, result, callback=on_sweep)
+        except ArrangementCancelled as exc:
+            result.success, result.message = False, str(exc)
+            goal_handle.canceled()
+            self.get_logger().info(f'arrange_objects goal {exc}')
+            return result
+        if result.success:
+            goal_handle.succeed()
+        else:
+            goal_handle.abort()
+        return result
+
+    def _run_arrangement(self, request, response, callback=None):
+        """Arrange the request's objects; fills ``response`` (service response or action result)."""
         params = self._params()
         try:
             with self._lock:
@@ -147,7 +192,8 @@ class IlcrfNode(Node):
                 room, existing = request_to_scene(request)
                 classes = request_classes(request)
                 result = model.arrange(room, classes, existing=existing,
-                                       random_state=int(request.seed) or params.seed)
+                                       random_state=int(request.seed) or params.seed,
+                                       callback=callback)
                 library = model._library()
         except (ArrangementError, ValueError, KeyError, TypeError) as exc:
             response.success = False

@@ -82,3 +82,55 @@ def test_arrange_objects_service_answers_and_refuses(node_process):
         node.destroy_node()
     finally:
         rclpy.shutdown()
+
+
+@pytest.mark.integration
+def test_arrange_objects_action_gives_feedback_every_sweep_and_cancels(node_process):
+    from rclpy.action import ActionClient
+    from scene_interfaces.action import ArrangeObjects as ArrangeObjectsAction
+
+    rclpy.init()
+    try:
+        node = rclpy.create_node('ilcrf_action_client')
+        client = ActionClient(node, ArrangeObjectsAction, 'arrange_objects')
+        assert client.wait_for_server(timeout_sec=30), 'the arrange_objects action never appeared'
+
+        def spin_until(future, timeout=60):
+            deadline = time.monotonic() + timeout
+            while not future.done() and time.monotonic() < deadline:
+                rclpy.spin_once(node, timeout_sec=0.1)
+            assert future.done(), f'no answer within {timeout} s'
+            return future.result()
+
+        feedback = []
+        goal = ArrangeObjectsAction.Goal(scene_json=json.dumps(_scene()),
+                                         object_classes=['monitor', 'keyboard'], seed=2)
+        handle = spin_until(client.send_goal_async(goal, feedback_callback=feedback.append))
+        assert handle.accepted
+        result = spin_until(handle.get_result_async()).result
+        assert result.success, result.message
+        assert len(result.placements) == 2
+        sweeps = [f.feedback.sweep for f in feedback]
+        total = feedback[-1].feedback.total_sweeps
+        assert total == 12 and sweeps == list(range(1, total + 1))   # gibbs_sweeps:=12, no loss
+
+        # A goal cancelled after its first feedback ends cancelled, between two sweeps.
+        first = []
+        many = ArrangeObjectsAction.Goal(scene_json=json.dumps(_scene()), seed=3,
+                                         object_classes=['monitor', 'keyboard', 'mouse', 'book',
+                                                         'pen', 'phone', 'desk_light', 'laptop'],
+                                         counts=[1, 1, 1, 3, 2, 1, 1, 1])
+        handle = spin_until(client.send_goal_async(many, feedback_callback=first.append))
+        deadline = time.monotonic() + 60
+        while not first and time.monotonic() < deadline:
+            rclpy.spin_once(node, timeout_sec=0.05)
+        spin_until(handle.cancel_goal_async())
+        outcome = spin_until(handle.get_result_async())
+        from action_msgs.msg import GoalStatus
+        assert first, 'no feedback before the goal ended'
+        assert outcome.status == GoalStatus.STATUS_CANCELED, outcome.result.message
+        assert not outcome.result.success and 'cancelled after sweep' in outcome.result.message
+        client.destroy()
+        node.destroy_node()
+    finally:
+        rclpy.shutdown()
