@@ -120,3 +120,12 @@ def test_arrays_to_cloud_checks_shapes():
         arrays_to_cloud(np.zeros((5, 4)))
     with pytest.raises(ValueError, match='rgb'):
         arrays_to_cloud(np.zeros((5, 3)), np.zeros((4, 3), dtype=np.uint8))
+
+
+def test_a_real_ten_million_point_cloud_is_refused_without_copying_it():
+    # 10 M points x 12 bytes = 120 MB of real data, as a node would receive it.
+    msg = _xyz_msg(n=1)
+    msg.width, msg.row_step = 10_000_000, 120_000_000
+    msg.data = bytes(120_000_000)
+    with pytest.raises(PointCloudFormatError, match='10000000 points, more than max_points=2000000'):
+        cloud_to_arrays(msg, max_points=2_000_000)
