@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The main job: set everything up, start the scene-understanding graph on the
-# simulated robot, print the segments that arrive, and stop by itself.
+# simulated robot, print the segments that arrive, then ask where new objects
+# belong in a generated office, and stop by itself.
 #   bash ros2_ws/demo.sh [SECONDS]      (default 30; Ctrl-C stops earlier)
 set -euo pipefail
 WS="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -17,7 +18,13 @@ RUNNER=$!
 stop() { kill -TERM "$RUNNER" 2>/dev/null || true; wait "$RUNNER" 2>/dev/null || true; }
 trap 'stop; exit 130' INT TERM
 STATUS=0
+# 1. What the robot sees: the simulated Kinect's cloud, segmented, as it arrives.
 python "$WS/tools/scene_monitor.py" --duration "$DURATION" --require 1 || STATUS=$?
+# 2. Where new objects belong: a generated office, arranged with hallucinated humans.
+if [ "$STATUS" -eq 0 ]; then
+  echo "[demo] arranging objects in a generated office (sim_bridge generate_scene -> ilcrf_node arrange_objects)"
+  python "$WS/tools/arrangement_demo.py" --room-type office --seed 0 || STATUS=$?
+fi
 stop
 trap - INT TERM
 exit "$STATUS"

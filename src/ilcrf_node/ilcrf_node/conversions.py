@@ -98,8 +98,14 @@ def placements_to_msgs(result, room):
         msg.object_class = cls
         # the supporting surface: the part whose top is at the placement's height below it
         tops = parts.top_heights()
-        inside = np.all(np.abs(pos[:2] - parts.centers[:, :2]) <= 0.5 * parts.sizes[:, :2] + 0.05,
-                        axis=1) if len(parts) else np.zeros(0, dtype=bool)
+        if len(parts):
+            # the placement in each part's own frame (parts are rotated by their yaw)
+            d = pos[:2] - parts.centers[:, :2]
+            c, s_ = np.cos(parts.yaws), np.sin(parts.yaws)
+            local = np.column_stack([c * d[:, 0] + s_ * d[:, 1], -s_ * d[:, 0] + c * d[:, 1]])
+            inside = np.all(np.abs(local) <= 0.5 * parts.sizes[:, :2] + 0.05, axis=1)
+        else:
+            inside = np.zeros(0, dtype=bool)
         match = np.flatnonzero(inside & (np.abs(tops - pos[2]) < 0.02))
         msg.target_id = (f'{parts.labels[match[0]]}_{match[0]}' if match.size and pos[2] > 0.01
                          else 'floor')

@@ -61,3 +61,17 @@ def test_response_messages(result):
     markers = conversions.humans_to_markers(humans, Header(frame_id='world'))
     assert len(markers.markers) == 1 + 2 * len(humans)
     assert len(markers.markers[1].points) == 2 * 15  # 15 bones as a line list
+
+
+def test_target_is_the_rotated_desk_top_under_the_placement():
+    from types import SimpleNamespace
+
+    # Desk top 0.7 x 1.2 m turned by 90 degrees: a point 0.5 m from its centre along
+    # world y lies on it (its long side runs along y), outside its unrotated footprint.
+    room = desk_room('rot', desk_xy=(2.0, 2.0), desk_yaw=np.pi / 2)[0]
+    placed = SimpleNamespace(classes=['book', 'book'],
+                             positions=np.array([[2.0, 2.5, 0.74], [2.5, 2.0, 0.74]]),
+                             yaws=np.zeros(2), scores=np.ones(2))
+    on_desk, off_desk = conversions.placements_to_msgs(placed, room)
+    assert on_desk.target_id.startswith('tableTop')
+    assert off_desk.target_id == 'floor'
