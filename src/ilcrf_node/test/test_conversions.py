@@ -66,11 +66,12 @@ def test_response_messages(result):
 def test_target_is_the_rotated_desk_top_under_the_placement():
     from types import SimpleNamespace
 
-    # Desk top 0.7 x 1.2 m turned by 90 degrees: a point 0.5 m from its centre along
-    # world y lies on it (its long side runs along y), outside its unrotated footprint.
+    # Desk top 0.7 m deep (along its front) x 1.2 m wide, its front turned to +y: a point
+    # 0.5 m from its centre along world x lies on it, one 0.5 m along world y does not;
+    # an axis-aligned test would say the opposite of both.
     room = desk_room('rot', desk_xy=(2.0, 2.0), desk_yaw=np.pi / 2)[0]
     placed = SimpleNamespace(classes=['book', 'book'],
-                             positions=np.array([[2.0, 2.5, 0.74], [2.5, 2.0, 0.74]]),
+                             positions=np.array([[2.5, 2.0, 0.74], [2.0, 2.5, 0.74]]),
                              yaws=np.zeros(2), scores=np.ones(2))
     on_desk, off_desk = conversions.placements_to_msgs(placed, room)
     assert on_desk.target_id.startswith('tableTop')
