@@ -83,11 +83,6 @@ class NodeSpec:
     env: dict = field(default_factory=dict)
 
 
-def _yaml_value(text: str) -> str:
-    """A parameter value as ``-p name:=value`` expects it (YAML syntax)."""
-    return text if isinstance(text, str) else yaml.safe_dump(text, default_flow_style=True).strip()
-
-
 def parse_launch(path: Path, overrides: dict) -> list:
     """Read a YAML launch file into NodeSpecs.
 
@@ -142,7 +137,8 @@ def _node_spec(body: dict, args: dict) -> NodeSpec:
                 raise LaunchError(f'node {name}: parameter file {params_file} does not exist')
             ros += ['--params-file', params_file]
         else:
-            ros += ['-p', f"{param['name']}:={_yaml_value(substitute(param['value'], args))}"]
+            # substitute() gives the value's text, which -p reads as YAML ([1, 2], true, 3.5)
+            ros += ['-p', f"{param['name']}:={substitute(param['value'], args)}"]
     for remap in body.get('remap', []):
         ros += ['-r', f"{substitute(remap['from'], args)}:={substitute(remap['to'], args)}"]
     ros += shlex.split(substitute(body.get('ros_args', ''), args))

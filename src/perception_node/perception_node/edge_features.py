@@ -41,7 +41,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
-from .features import SegmentFeatures
+from .features import NamedColumns, SegmentFeatures
 from .normals import finite_rows
 
 EDGE_FEATURE_NAMES = ('horizontal_distance', 'vertical_displacement', 'closest_distance',
@@ -52,7 +52,7 @@ NEIGHBOUR_DISTANCE_M = 0.6
 
 
 @dataclass(frozen=True)
-class EdgeFeatures:
+class EdgeFeatures(NamedColumns):
     """Features of the ordered neighbour pairs of one cloud.
 
     Attributes
@@ -67,13 +67,6 @@ class EdgeFeatures:
     pairs: np.ndarray
     names: tuple
     values: np.ndarray
-
-    def column(self, name: str) -> np.ndarray:
-        """(e,) values of the feature called ``name``."""
-        try:
-            return self.values[:, self.names.index(name)]
-        except ValueError:
-            raise KeyError(f'no feature named {name!r}; names are {self.names}') from None
 
     def __len__(self) -> int:
         return len(self.pairs)

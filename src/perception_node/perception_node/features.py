@@ -57,8 +57,19 @@ NODE_FEATURE_NAMES = (
 _N_H, _N_S, _N_V = 6, 2, 2
 
 
+class NamedColumns:
+    """Mixin of feature tables that hold ``names`` and a ``values`` array, one column per name."""
+
+    def column(self, name: str) -> np.ndarray:
+        """Values of the feature called ``name``, one per row."""
+        try:
+            return self.values[:, self.names.index(name)]
+        except ValueError:
+            raise KeyError(f'no feature named {name!r}; names are {self.names}') from None
+
+
 @dataclass(frozen=True)
-class SegmentFeatures:
+class SegmentFeatures(NamedColumns):
     """Features of the segments of one cloud; row k describes segment ``segment_ids[k]``.
 
     Attributes
@@ -90,12 +101,6 @@ class SegmentFeatures:
     eigenvalues: np.ndarray
     axes: np.ndarray
 
-    def column(self, name: str) -> np.ndarray:
-        """(m,) values of the feature called ``name``."""
-        try:
-            return self.values[:, self.names.index(name)]
-        except ValueError:
-            raise KeyError(f'no feature named {name!r}; names are {self.names}') from None
 
     def __len__(self) -> int:
         return len(self.segment_ids)

@@ -55,12 +55,15 @@ from . import image_conversion
 from .ground_truth_conversion import ground_truth_message
 from .scene_format import SceneError
 from .simulator import Simulator
+from .tabletop_world import DEFAULT_CAMERA_EYE, DEFAULT_CAMERA_TARGET
 
 _PARAMETERS = {
     'rate_hz': (5.0, 'Publication rate of the camera topics, Hz (0 < rate <= 30).'),
     'frame_id': ('world', 'Frame of the clouds and poses (z up).'),
-    'camera_eye': ([0.3, -0.3, 1.6], 'Camera position [x, y, z], metres, world frame.'),
-    'camera_target': ([2.0, 0.0, 0.74], 'Point the camera looks at [x, y, z], metres, world frame.'),
+    'camera_eye': ([float(v) for v in DEFAULT_CAMERA_EYE],
+                   'Camera position [x, y, z], metres, world frame.'),
+    'camera_target': ([float(v) for v in DEFAULT_CAMERA_TARGET],
+                      'Point the camera looks at [x, y, z], metres, world frame.'),
     'noise': (True, 'Apply the Kinect depth noise and disparity quantisation.'),
     'seed': (0, 'Seed of the depth noise.'),
     'publish_images': (True, 'Also publish the colour and depth images and camera info.'),

@@ -37,6 +37,9 @@ class TabletopObject(NamedTuple):
 TABLE_HEIGHT_M = 0.74
 TABLE_SIZE_M = (1.2, 0.7, 0.03)
 TABLE_CENTRE_XY = (2.0, 0.0)
+#: The default view of the demo room: 1.6 m high, about 1.8 m from the table, looking at it.
+DEFAULT_CAMERA_EYE = (TABLE_CENTRE_XY[0] - 1.7, TABLE_CENTRE_XY[1] - 0.3, 1.6)
+DEFAULT_CAMERA_TARGET = (TABLE_CENTRE_XY[0], TABLE_CENTRE_XY[1], TABLE_HEIGHT_M)
 
 # (class, size (m), offset from the table centre (m), rgba)
 _OBJECTS = (
@@ -117,14 +120,13 @@ class TabletopWorld:
             self.objects.append(TabletopObject(name, uid, centre, size))
 
     def default_camera_eye_target(self):
-        """A view from 1.6 m height, about 1.8 m from the table, looking at it.
+        """The default view (:data:`DEFAULT_CAMERA_EYE`, :data:`DEFAULT_CAMERA_TARGET`).
 
         Returns
         -------
         eye, target : (3,) float64, metres
         """
-        tx, ty = TABLE_CENTRE_XY
-        return np.array([tx - 1.7, ty - 0.3, 1.6]), np.array([tx, ty, TABLE_HEIGHT_M])
+        return np.array(DEFAULT_CAMERA_EYE), np.array(DEFAULT_CAMERA_TARGET)
 
     def close(self):
         """Disconnect the PyBullet client."""
