@@ -16,6 +16,10 @@ Publishes (reliable, depth 10; markers depth 1)
 Services
     ``anticipate`` (Anticipate): anticipation for a given history; bad requests get
     ``success=False`` and a message saying what was wrong.
+Parameters (``config/anticipation_node.yaml``)
+    ``horizon_s``, ``top_k``, ``seed``, ``min_history_s`` and ``rate_hz`` take effect when set
+    at run time; ``model_path``, ``data_dir`` and ``history_s`` are read at start-up only (a
+    change is refused with that reason).
 
 The model is the GP-LCRF hand model (``hand_anticipation.py``), read on a worker thread: by
 default (``model_path: default``) the one shipped with the package (``data/default_model.npz``,
@@ -73,6 +77,9 @@ _PARAMETERS = {
     'history_s': (3.0, 'Seconds of skeleton history kept per person (>= 1).'),
     'min_history_s': (0.6, 'Shortest history anticipated from, seconds (>= 0.6).'),
 }
+#: Read at start-up only (the model and the per-person histories are built from them): a
+#: change at run time is refused, not silently ignored.
+STARTUP_ONLY = ('model_path', 'data_dir', 'history_s')
 KNOWN_OBJECT_CLASSES = ("cup", "microwave", "remote", "plate", "milk", "bowl", "book", "cloth",
                         "medcinebox", "box")
 
@@ -144,12 +151,20 @@ class AnticipationNode(Node):
         return {n: self.get_parameter(n).value for n in _PARAMETERS}
 
     def _on_set_parameters(self, params):
+        """Apply horizon_s, top_k, seed, min_history_s and rate_hz; refuse STARTUP_ONLY ones."""
+        fixed = sorted({p.name for p in params} & set(STARTUP_ONLY))
+        if fixed:
+            return SetParametersResult(successful=False,
+                                       reason=f'{", ".join(fixed)}: read at start-up only')
         values = self._values()
         values.update({p.name: p.value for p in params})
         try:
-            _config_from(values)
+            config = _config_from(values)
         except (ValueError, TypeError) as e:
             return SetParametersResult(successful=False, reason=str(e))
+        if config.rate_hz != self.config.rate_hz:
+            self._timer.timer_period_ns = int(round(1e9 / config.rate_hz))
+        self.config = config
         return SetParametersResult(successful=True)
 
     # ---------------------------------------------------------------- model
@@ -226,11 +241,12 @@ class AnticipationNode(Node):
                 if self._stop:
                     return
                 jobs, self._job = self._job, None
+            config = self.config  # one set of parameters per batch
             for pid, poses, roots, stamp, frame in jobs:
                 try:
-                    futures = self.model.anticipate(poses, roots, self.config.horizon_s,
-                                                    top_k=self.config.top_k,
-                                                    random_state=self.config.seed)
+                    futures = self.model.anticipate(poses, roots, config.horizon_s,
+                                                    top_k=config.top_k,
+                                                    random_state=config.seed)
                 except ValueError as e:
                     self.get_logger().warn(f'anticipation of {pid!r} skipped: {e}',
                                            throttle_duration_sec=5.0)
@@ -238,7 +254,7 @@ class AnticipationNode(Node):
                 header = Header(stamp=s_to_stamp(stamp), frame_id=frame)
                 with self._lock:
                     objects = sorted(self._objects)
-                self._pub.publish(futures_to_msg(futures, header, pid, self.config.horizon_s,
+                self._pub.publish(futures_to_msg(futures, header, pid, config.horizon_s,
                                                  objects))
                 if self._markers.get_subscription_count() > 0:
                     self._markers.publish(futures_to_markers(futures, header, pid))

@@ -1,0 +1,69 @@
+"""Parameters set at run time take effect, or are refused with the reason (no silent ignore)."""
+import os
+import time
+
+import pytest
+
+node_module = pytest.importorskip('anticipation_node.node',
+                                  reason='rclpy / scene_interfaces not importable: '
+                                         'source ros2_ws/env.sh')
+
+from synthetic import arm_swing_sequence  # noqa: E402
+
+
+@pytest.fixture
+def anticipation():
+    import rclpy
+    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    rclpy.init(domain_id=50 + os.getpid() % 50)
+    node = node_module.AnticipationNode()
+    yield node
+    node.destroy_node()
+    rclpy.shutdown()
+
+
+def _set(node, name, value):
+    from rclpy.parameter import Parameter
+    return node.set_parameters([Parameter(name, value=value)])[0]
+
+
+def test_run_time_parameters_reach_the_config_and_the_timer(anticipation):
+    assert anticipation.config.top_k == 3
+    for name, value in (('top_k', 5), ('horizon_s', 2.0), ('seed', 7), ('min_history_s', 1.0),
+                        ('rate_hz', 4.0)):
+        assert _set(anticipation, name, value).successful
+        assert getattr(anticipation.config, name) == value
+    assert anticipation._timer.timer_period_ns == 250_000_000
+
+
+@pytest.mark.parametrize('name, value', [('model_path', '/tmp/other.npz'), ('data_dir', '/tmp'),
+                                         ('history_s', 5.0)])
+def test_start_up_only_parameters_are_refused_with_the_reason(anticipation, name, value):
+    before = anticipation.get_parameter(name).value
+    result = _set(anticipation, name, value)
+    assert not result.successful and 'start-up only' in result.reason
+    assert anticipation.get_parameter(name).value == before
+
+
+def test_a_bad_value_is_refused_and_the_config_is_kept(anticipation):
+    result = _set(anticipation, 'top_k', 0)
+    assert not result.successful and 'top_k' in result.reason
+    assert anticipation.config.top_k == 3
+
+
+def test_the_service_answers_with_the_new_default_top_k(anticipation):
+    from scene_interfaces.srv import Anticipate
+
+    from anticipation_node.anticipation_conversion import arrays_to_frame
+
+    deadline = time.monotonic() + 30.0   # the shipped model loads on a worker thread
+    while anticipation.model is None and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert anticipation.model is not None, anticipation.model_error
+    assert _set(anticipation, 'top_k', 2).successful
+    t, joints = arm_swing_sequence(seconds=2.0, seed=5)
+    request = Anticipate.Request(history=[arrays_to_frame(a, b) for a, b in zip(t, joints)],
+                                 horizon_s=1.0, top_k=0, seed=0)
+    response = anticipation._on_anticipate(request, Anticipate.Response())
+    assert response.success, response.message
+    assert len(response.anticipation.futures) == 2
