@@ -6,8 +6,6 @@ skeletons of the most probable future).
 """
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from builtin_interfaces.msg import Duration, Time
 from geometry_msgs.msg import Point
@@ -31,8 +29,9 @@ def stamp_to_s(stamp) -> float:
 
 def s_to_stamp(t: float) -> Time:
     """Seconds -> builtin_interfaces/Time."""
-    sec = int(math.floor(t))
-    return Time(sec=sec, nanosec=int(round((t - sec) * 1e9)) % 1_000_000_000)
+    # split the rounded nanoseconds: 1.9999999999999998 s is 2 s, not 1 s + 0 ns
+    sec, nanosec = divmod(int(round(t * 1e9)), 1_000_000_000)
+    return Time(sec=sec, nanosec=nanosec)
 
 
 def frame_to_arrays(msg: SkeletonFrame) -> tuple:

@@ -64,8 +64,9 @@ def export_sequences(sequences, out, start_time_s=1.0, storage="mcap") -> int:
         for seq in sequences:
             t = seq.times_s - seq.times_s[0] + offset
             for ti, joints in zip(t, seq.joints):
-                sec = int(np.floor(ti))
-                stamp = Time(sec=sec, nanosec=int(round((ti - sec) * 1e9)) % 1_000_000_000)
+                # split the rounded nanoseconds: 1.9999999999999998 s is 2 s, not 1 s + 0 ns
+                sec, nanosec = divmod(int(round(ti * 1e9)), 1_000_000_000)
+                stamp = Time(sec=sec, nanosec=nanosec)
                 msg = Frame(header=Header(stamp=stamp, frame_id="kinect"), person_id=seq.name,
                             joints=[Point(x=float(a), y=float(b), z=float(c))
                                     for a, b, c in joints],
