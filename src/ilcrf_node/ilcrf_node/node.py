@@ -58,7 +58,7 @@ from .ilcrf import ILCRF
 _PARAMETERS = {
     'model_path': ('', 'Trained ILCRF model (.npz); empty: the model shipped with the package.'),
     'alpha_h': (1.0, 'Concentration of the Dirichlet process over latent humans (> 0).'),
-    'gibbs_sweeps': (40, 'Gibbs sweeps per inference (> 0); the first quarter is burn-in.'),
+    'gibbs_sweeps': (40, 'Gibbs sweeps per inference (> 1); the first quarter is burn-in.'),
     'seed': (0, 'Default seed of the sampler (used when a request gives seed 0).'),
     'frame_id': ('world', 'Frame of the scene, the placements and the humans.'),
     'heatmap_resolution': (0.1, 'Cell edge of the placement heatmaps, metres (> 0).'),
@@ -103,6 +103,11 @@ class IlcrfNode(Node):
         super().__init__('ilcrf_node')
         for name, (default, description) in _PARAMETERS.items():
             self.declare_parameter(name, default, ParameterDescriptor(description=description))
+            # start-up values get the same check as changes (a zero heatmap_resolution
+            # would otherwise fail every request)
+            reason = _check(name, self.get_parameter(name).value)
+            if reason:
+                raise ValueError(reason)
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self._lock = threading.Lock()
         self._model_for = None

@@ -1,0 +1,42 @@
+"""Bad parameter values are refused at start-up as at run time, naming the parameter."""
+import os
+
+import pytest
+
+rclpy = pytest.importorskip('rclpy', reason='ROS 2 is not sourced')
+node_module = pytest.importorskip('ilcrf_node.node', reason='scene_interfaces is not built/sourced')
+
+
+@pytest.fixture
+def ros_args():
+    started = []
+
+    def init(*params):
+        os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+        rclpy.init(args=['--ros-args', *[a for p in params for a in ('-p', p)]],
+                   domain_id=50 + os.getpid() % 50)
+        started.append(True)
+    yield init
+    if started:
+        rclpy.shutdown()
+
+
+@pytest.mark.parametrize('param, match', [('heatmap_resolution:=0.0', 'heatmap_resolution'),
+                                          ('gibbs_sweeps:=1', 'gibbs_sweeps'),
+                                          ('alpha_h:=-1.0', 'alpha_h')])
+def test_bad_start_up_value_is_refused_naming_it(ros_args, param, match):
+    ros_args(param)
+    with pytest.raises(ValueError, match=match):
+        node_module.IlcrfNode()
+
+
+def test_bad_run_time_value_is_refused_and_the_old_one_kept(ros_args):
+    from rclpy.parameter import Parameter
+    ros_args('heatmap_resolution:=0.2')
+    node = node_module.IlcrfNode()
+    try:
+        result = node.set_parameters([Parameter('heatmap_resolution', value=0.0)])[0]
+        assert not result.successful and 'heatmap_resolution' in result.reason
+        assert node.get_parameter('heatmap_resolution').value == 0.2
+    finally:
+        node.destroy_node()
