@@ -6,7 +6,8 @@ Publishes (all at ``rate_hz``, with one header stamp per frame)
     ``camera/color/image_raw``  sensor_msgs/Image rgb8, SensorDataQoS
     ``camera/depth/image_raw``  sensor_msgs/Image 32FC1 metres, SensorDataQoS
     ``camera/camera_info``      sensor_msgs/CameraInfo, SensorDataQoS
-    ``camera/pose``             geometry_msgs/PoseStamped, optical frame in world
+    ``camera/pose``             geometry_msgs/PoseStamped, optical frame in world; reliable,
+                                depth 10
     ``sim/ground_truth``        scene_interfaces/SceneGroundTruth, per pixel of the cloud
                                 with the same stamp; reliable, transient local (latched),
                                 depth 1; for evaluation only
