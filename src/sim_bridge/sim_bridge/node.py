@@ -305,11 +305,12 @@ class SimBridgeNode(Node):
     def _on_set_parameters(self, parameters):
         """Move the camera when camera_eye / camera_target change; refuse bad poses."""
         new = {p.name: p.value for p in parameters}
+        # also when set together with the camera: accepted, they would be silently ignored
+        fixed = sorted(set(new) & (set(_PARAMETERS) - {'camera_eye', 'camera_target'}))
+        if fixed:
+            return SetParametersResult(successful=False,
+                                       reason=f'{", ".join(fixed)}: read at start-up only')
         if 'camera_eye' not in new and 'camera_target' not in new:
-            fixed = sorted(set(new) & (set(_PARAMETERS) - {'camera_eye', 'camera_target'}))
-            if fixed:
-                return SetParametersResult(successful=False,
-                                           reason=f'{", ".join(fixed)}: read at start-up only')
             return SetParametersResult(successful=True)
         eye = new.get('camera_eye', self.get_parameter('camera_eye').value)
         target = new.get('camera_target', self.get_parameter('camera_target').value)
