@@ -11,27 +11,38 @@ from placing_node.clouds import PlacingInputError
 _TYPES = {PointField.FLOAT32: '<f4', PointField.FLOAT64: '<f8'}
 
 
-def cloud_points(msg: PointCloud2, max_points=500_000):
+def cloud_points(msg: PointCloud2, max_points=500_000, name='cloud'):
     """(n, 3) float64 x, y, z of a PointCloud2, metres; rows with NaN are dropped.
 
-    Raises PlacingInputError for clouds without float x, y, z fields, big-endian
-    data, a data buffer of the wrong size, or more than ``max_points`` points.
+    Raises PlacingInputError for clouds without float x, y, z fields, with x, y, z
+    fields that overlap or lie outside ``point_step``, big-endian data, a data
+    buffer of the wrong size, or more than ``max_points`` points; its message
+    starts with ``name``.
     """
     fields = {f.name: f for f in msg.fields}
     if not all(k in fields for k in 'xyz'):
-        raise PlacingInputError(f'cloud: expected fields x, y, z, got {sorted(fields)}')
+        raise PlacingInputError(f'{name}: expected fields x, y, z, got {sorted(fields)}')
     if msg.is_bigendian:
-        raise PlacingInputError('cloud: big-endian clouds are not supported')
+        raise PlacingInputError(f'{name}: big-endian clouds are not supported')
     n = msg.width * msg.height
     if n > max_points:
-        raise PlacingInputError(f'cloud: {n} points, more than the {max_points} accepted')
+        raise PlacingInputError(f'{name}: {n} points, more than the {max_points} accepted')
     if len(msg.data) < msg.row_step * msg.height or msg.point_step * msg.width > msg.row_step:
-        raise PlacingInputError('cloud: data size does not match width, height and row_step')
-    formats = []
+        raise PlacingInputError(f'{name}: data size does not match width, height and row_step')
+    formats, spans = [], []
     for k in 'xyz':
         if fields[k].datatype not in _TYPES:
-            raise PlacingInputError(f'cloud: field {k} must be float32 or float64')
+            raise PlacingInputError(f'{name}: field {k} must be float32 or float64')
         formats.append(_TYPES[fields[k].datatype])
+        start, size = fields[k].offset, np.dtype(formats[-1]).itemsize
+        if start + size > msg.point_step:
+            raise PlacingInputError(f'{name}: field {k} (bytes {start} to {start + size}) lies outside '
+                                    f'point_step {msg.point_step}')
+        spans.append((start, start + size, k))
+    spans.sort()
+    for (_, end, a), (start, _, b) in zip(spans, spans[1:]):
+        if start < end:
+            raise PlacingInputError(f'{name}: fields {a} and {b} overlap')
     dtype = np.dtype({'names': list('xyz'), 'formats': formats,
                       'offsets': [fields[k].offset for k in 'xyz'], 'itemsize': msg.point_step})
     raw = np.frombuffer(bytes(msg.data), dtype=np.uint8)[:msg.row_step * msg.height]

@@ -2,7 +2,8 @@
 
 Service ``plan_placements`` (scene_interfaces/PlanPlacements), single-object
 mode (Sec. 7.3.1): one object cloud and one area cloud, both in the frame of
-the request header (z up).  The answer is the ``top_k`` placements ranked by
+the request header (z up; a cloud whose non-empty ``frame_id`` differs is
+refused, since the node has no tf to transform it).  The answer is the ``top_k`` placements ranked by
 the learned model (Sec. 7.4), best first.  Each pose is that of the object's
 frame -- the centroid of its cloud, with the axes of the request frame -- in
 the request frame.  ``score`` is the model's vote the placements were ranked
@@ -108,6 +109,19 @@ def _config_from(values: dict) -> PlacingConfig:
                          str(values['area_model']))
 
 
+def _check_frames(request_frame, object_frame, area_frame):
+    """Refuse clouds in different frames: the node has no tf to bring them together.
+
+    An empty ``frame_id`` means the frame of the request header.
+    """
+    frames = {f for f in (request_frame, object_frame, area_frame) if f}
+    if len(frames) > 1:
+        raise PlacingInputError(
+            f'frames differ (request header {request_frame!r}, object cloud {object_frame!r}, area cloud '
+            f'{area_frame!r}): placing_node does not transform clouds; send both in the frame of the '
+            f'request header (an empty frame_id means that frame)')
+
+
 class PlacingNode(Node):
     """Answer plan_placements with ranked single-object placements."""
 
@@ -152,10 +166,12 @@ class PlacingNode(Node):
                 f'placing (thesis Sec. 7.6) is not implemented yet')
         config, model = self.config, self.model
         obj, area = request.objects[0], request.areas[0]
-        obj_pts = cloud_points(obj.cloud)
-        area_pts = cloud_points(area.cloud)
-        if len(obj_pts) == 0 or len(area_pts) == 0:
-            raise PlacingInputError('object or area cloud is empty (or all NaN)')
+        _check_frames(request.header.frame_id, obj.cloud.header.frame_id, area.cloud.header.frame_id)
+        obj_pts = cloud_points(obj.cloud, name='object cloud')
+        area_pts = cloud_points(area.cloud, name='area cloud')
+        for name, pts in (('object', obj_pts), ('area', area_pts)):
+            if len(pts) == 0:
+                raise PlacingInputError(f'{name} cloud is empty (or all NaN)')
         obj_pts = obj_pts - obj_pts.mean(axis=0)
         top_k = int(request.top_k) if request.top_k > 0 else config.top_k
         # one generator per request: the same request gives the same answer

@@ -80,6 +80,10 @@ class PlacementModel:
 class RankSettings:
     """Ranking settings: candidates sampled, input bounds (m, points), and the sub-settings.
 
+    ``max_object_points`` bounds the object cloud: every sampled candidate
+    moves all its points, so memory grows as ``n_candidates`` times its size
+    (400,000 points took 19 s for 50 candidates).
+
     ``reject_colliding`` drops the sampled candidates whose start pose penetrates
     the area's collision model built from its cloud
     (:meth:`placing_node.cloud_models.CloudStabilityChecker.colliding`, a
@@ -91,6 +95,7 @@ class RankSettings:
     n_candidates: int = 300
     reject_colliding: bool = False
     max_object_size: float = 1.5
+    max_object_points: int = 20000
     max_area_size: float = 5.0
     max_area_points: int = 30000
     candidates: CandidateSettings = CandidateSettings()
@@ -126,6 +131,10 @@ def check_placing_clouds(object_points, area_points, settings=RankSettings()):
     """
     object_points = check_cloud(object_points, 'object_points')
     area_points = check_cloud(area_points, 'area_points')
+    if len(object_points) > settings.max_object_points:
+        raise PlacingInputError(f'object_points: {len(object_points)} points, more than the '
+                                f'{settings.max_object_points} accepted: voxel-downsample the cloud '
+                                f'(the training clouds are 5 mm voxel grids)')
     obj_size, area_size = np.ptp(object_points, axis=0).max(), np.ptp(area_points, axis=0).max()
     if obj_size > settings.max_object_size:
         raise PlacingInputError(f'object_points: {obj_size:.2f} m across, more than the '

@@ -128,27 +128,89 @@ def _call(client, request, timeout=60.0):
     return future.result()
 
 
-def test_ranks_placements_and_answers_bad_input(client_node, node_process):
-    ok = _call(client_node, _request([_box()], [_plane()]))
+def _assert_good_answer(client, top_k=3):
+    """A good request is answered in full: ``top_k`` placements, best first, on the table top."""
+    ok = _call(client, _request([_box()], [_plane()], top_k=top_k))
     assert ok.success, ok.message
-    assert len(ok.placements) == 3
+    assert len(ok.placements) == top_k
     scores = [p.score for p in ok.placements]
     assert scores == sorted(scores, reverse=True)
     assert ok.placements[0].object_id == 'o0' and ok.placements[0].target_id == 'a0'
     assert abs(ok.placements[0].pose.position.z - 0.7) < 0.1  # on the table top
+
+
+def _assert_refused_then_good(client, node_process, request, words):
+    bad = _call(client, request)
+    assert not bad.success and not bad.placements and words in bad.message, bad.message
+    assert node_process.poll() is None
+    _assert_good_answer(client)  # nothing lost
+
+
+def test_ranks_placements_and_answers_bad_input(client_node, node_process):
+    _assert_good_answer(client_node)
     collinear = np.outer(np.linspace(0, 0.1, 30), (1.0, 1.0, 0.0))
     for check in (False, True):
-        for req, words in ((_request([np.zeros((0, 3))], [_plane()], check_stability=check), 'empty'),
-                           (_request([np.full((20, 3), np.nan)], [_plane()], check_stability=check), 'empty'),
-                           (_request([np.ones((1, 3))], [_plane()], check_stability=check), 'at least'),
-                           (_request([collinear], [_plane()], check_stability=check), 'degenerate'),
-                           (_request([_box(scale=15.0)], [_plane()], check_stability=check), 'larger than its area'),
-                           (_request([_box(), _box()], [_plane()], check_stability=check), 'exactly one object')):
-            bad = _call(client_node, req)
-            assert not bad.success and words in bad.message, bad.message
-            assert node_process.poll() is None
-    again = _call(client_node, _request([_box()], [_plane()], top_k=0))
-    assert again.success and len(again.placements) == 5  # top_k 0: the node's default
+        for objects, areas, words in (([np.zeros((0, 3))], [_plane()], 'object cloud is empty'),
+                                      ([_box()], [np.full((20, 3), np.nan)], 'area cloud is empty'),
+                                      ([np.ones((1, 3))], [_plane()], 'at least 4 points, got 1'),
+                                      ([_box()[:3]], [_plane()], 'at least 4 points, got 3'),
+                                      ([collinear], [_plane()], 'degenerate'),
+                                      ([_box()], [collinear + (0, 0, 0.7)], 'area_points: degenerate'),
+                                      ([_box(scale=15.0)], [_plane()], 'larger than its area'),
+                                      ([_box(), _box()], [_plane()], 'exactly one object')):
+            _assert_refused_then_good(client_node, node_process,
+                                      _request(objects, areas, check_stability=check), words)
+    default = _call(client_node, _request([_box()], [_plane()], top_k=0))
+    assert default.success and len(default.placements) == 5  # top_k 0: the node's default
+
+
+def test_malformed_oversized_and_misframed_clouds_are_refused(client_node, node_process):
+    from sensor_msgs.msg import PointField
+    short_step = _request([_box()], [_plane()])
+    short_step.objects[0].cloud.point_step = 4        # fields x, y, z need 12 bytes
+    short_step.objects[0].cloud.row_step = 4 * short_step.objects[0].cloud.width
+    no_z = _request([_box()], [_plane()])
+    no_z.areas[0].cloud.fields = no_z.areas[0].cloud.fields[:2]
+    ints = _request([_box()], [_plane()])
+    ints.objects[0].cloud.fields[2].datatype = PointField.INT32
+    short_data = _request([_box()], [_plane()])
+    short_data.objects[0].cloud.data = short_data.objects[0].cloud.data[:100]
+    rng = np.random.default_rng(3)
+    huge_area = rng.uniform(0, 1, (500_001, 3)) * (0.4, 0.4, 0.01) + (-0.2, -0.2, 0.7)
+    dense_object = rng.uniform(-1, 1, (20_001, 3)) * (0.04, 0.03, 0.02)
+    misframed = _request([_box()], [_plane()])
+    misframed.header.frame_id = 'map'
+    misframed.objects[0].cloud.header.frame_id = 'camera'
+    for request, words in (
+            (short_step, 'object cloud: field y (bytes 4 to 8) lies outside point_step 4'),
+            (no_z, "area cloud: expected fields x, y, z, got ['x', 'y']"),
+            (ints, 'object cloud: field z must be float32 or float64'),
+            (short_data, 'object cloud: data size does not match'),
+            (_request([_box()], [huge_area]), 'area cloud: 500001 points, more than the 500000 accepted'),
+            (_request([dense_object], [_plane()]), '20001 points, more than the 20000 accepted'),
+            (misframed, "frames differ (request header 'map', object cloud 'camera', area cloud ''")):
+        _assert_refused_then_good(client_node, node_process, request, words)
+    same_frame = _request([_box()], [_plane()])
+    same_frame.header.frame_id = same_frame.areas[0].cloud.header.frame_id = 'table'
+    assert _call(client_node, same_frame).success
+
+
+def test_coplanar_clouds_and_absurd_top_k_are_answered(client_node, node_process):
+    flat_area = _plane()
+    flat_area[:, 2] = 0.7                              # an exactly flat table top
+    sheet = np.column_stack([np.random.default_rng(4).uniform(-0.05, 0.05, (200, 2)), np.zeros(200)])
+    for objects, areas in (([_box()], [flat_area]), ([sheet], [_plane()])):
+        for check in (False, True):
+            ok = _call(client_node, _request(objects, areas, check_stability=check))
+            assert ok.success and ok.placements, ok.message
+            assert all(0.69 < p.pose.position.z < 0.8 for p in ok.placements), ok.message
+    every = _call(client_node, _request([_box()], [_plane()], top_k=2 ** 32 - 1))
+    assert every.success and 0 < len(every.placements) <= 50, every.message  # n_candidates: 50
+    checked = _call(client_node, _request([_box()], [_plane()], top_k=2 ** 32 - 1, check_stability=True))
+    assert checked.success and f'of the {2 ** 32 - 1} requested' in checked.message, checked.message
+    assert f'{MAX_CHECKS} of the' in checked.message, checked.message  # the check stays bounded
+    assert node_process.poll() is None
+    _assert_good_answer(client_node)
 
 
 def test_check_stability_keeps_placements_that_stay_or_says_none_did(client_node, node_process):

@@ -90,10 +90,13 @@ def test_reject_colliding_drops_candidates_inside_the_area_model():
     ('big', None, 'larger than its area'),
     ('huge', None, 'more than the 1.5 m'),
     (None, 'huge', 'crop the cloud'),
+    ('dense', None, 'more than the 20000 accepted: voxel-downsample'),
 ])
 def test_bad_requests_raise_a_placing_input_error(obj, area, match):
     model = PlacementModel(np.zeros(145), [0.0], ['hand'])
-    if isinstance(obj, str):
+    if isinstance(obj, str) and obj == 'dense':
+        obj = np.random.default_rng(0).uniform(-0.03, 0.03, (20001, 3))
+    elif isinstance(obj, str):
         obj = _box() * (15.0 if obj == 'big' else 100.0)
     if isinstance(area, str):
         area = _plane() * (100.0, 100.0, 1.0)

@@ -1,0 +1,50 @@
+"""cloud_points answers every malformed PointCloud2 with a PlacingInputError naming the cloud."""
+import numpy as np
+import pytest
+
+pytest.importorskip('sensor_msgs', reason='ROS 2 is not importable: source ros2_ws/env.sh')
+
+from sensor_msgs.msg import PointField  # noqa: E402
+
+from placing_node.clouds import PlacingInputError  # noqa: E402
+from placing_node.conversion import cloud_points, points_to_cloud  # noqa: E402
+
+F32, F64 = PointField.FLOAT32, PointField.FLOAT64
+
+
+def _cloud(**fields):
+    msg = points_to_cloud(np.random.default_rng(0).uniform(0, 1, (10, 3)))
+    for name, value in fields.items():
+        setattr(msg, name, value)
+    return msg
+
+
+def _fields(*spec):
+    return [PointField(name=n, offset=o, datatype=t, count=1) for n, o, t in spec]
+
+
+@pytest.mark.parametrize('changes, match', [
+    ({'point_step': 4, 'row_step': 40}, 'field y \\(bytes 4 to 8\\) lies outside point_step 4'),
+    ({'point_step': 0}, 'field x .* lies outside point_step 0'),
+    ({'fields': _fields(('x', 0, F32), ('y', 4, F32), ('z', 20, F32))}, 'field z .* outside point_step 12'),
+    ({'fields': _fields(('x', 0, F64), ('y', 4, F32), ('z', 8, F32))}, 'fields x and y overlap'),
+    ({'fields': _fields(('x', 0, F32), ('y', 0, F32), ('z', 8, F32))}, 'fields x and y overlap'),
+    ({'fields': _fields(('x', 0, PointField.INT32), ('y', 4, F32), ('z', 8, F32))}, 'field x must be float32 or float64'),
+    ({'fields': _fields(('x', 0, F32), ('y', 4, F32))}, "expected fields x, y, z, got \\['x', 'y'\\]"),
+    ({'is_bigendian': True}, 'big-endian'),
+    ({'row_step': 0}, 'data size'),
+    ({'data': b'\x00' * 5}, 'data size'),
+    ({'width': 10 ** 9}, '1000000000 points, more than the 500000 accepted'),
+])
+def test_malformed_clouds_are_refused_by_name(changes, match):
+    with pytest.raises(PlacingInputError, match=f'^area cloud: {match}'):
+        cloud_points(_cloud(**changes), name='area cloud')
+
+
+def test_padded_and_float64_clouds_are_read():
+    pts = np.random.default_rng(1).uniform(-1, 1, (7, 3))
+    msg = points_to_cloud(pts)
+    msg.fields = _fields(('x', 0, F64), ('y', 8, F64), ('z', 16, F64))
+    msg.point_step, msg.row_step = 32, 32 * 7      # 8 bytes of padding per point
+    msg.data = np.hstack([pts, np.zeros((7, 1))]).tobytes()
+    np.testing.assert_array_equal(cloud_points(msg), pts)
