@@ -43,8 +43,16 @@ def frame_to_arrays(msg: SkeletonFrame) -> tuple:
 
 def arrays_to_frame(stamp_s, joints, confidence=None, frame_id="camera",
                     person_id="0") -> SkeletonFrame:
-    """(stamp_s, joints (15, 3) m, confidence) -> SkeletonFrame."""
-    j = np.asarray(joints, dtype=np.float64).reshape(15, 3)
+    """(stamp_s, joints (15, 3) m, confidence (15,) or None) -> SkeletonFrame.
+
+    Raises ValueError for other shapes: the message's fixed-size arrays would be truncated or,
+    for too few joints, crash the sender's serialiser (rosidl, Jazzy).
+    """
+    j = np.asarray(joints, dtype=np.float64)
+    if j.shape != (15, 3):
+        raise ValueError(f"joints: expected (15, 3) metres, got {j.shape}")
+    if confidence is not None and np.shape(confidence) != (15,):
+        raise ValueError(f"confidence: expected (15,) in [0, 1], got {np.shape(confidence)}")
     msg = SkeletonFrame()
     msg.header = Header(stamp=s_to_stamp(stamp_s), frame_id=frame_id)
     msg.person_id = person_id

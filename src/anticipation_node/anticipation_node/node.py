@@ -4,8 +4,9 @@ Subscribes
     ``skeleton_frames`` (scene_interfaces/SkeletonFrame, SensorDataQoS: best effort, depth 5;
     a late frame is worth nothing and best effort also accepts reliable publishers such as a
     bag replay). Frames are kept per ``person_id``; lost joints (NaN / zero confidence) are
-    filled from the last frame or the frame is dropped, late frames are dropped
-    (``skeleton_history.py``), each with a throttled warning.
+    filled from the last frame or the frame is dropped, late frames and frames that are no
+    skeleton in metres are dropped (``skeleton_history.py``); a warning at most every 5 s
+    counts the dropped frames per person and reason.
     ``object_tracks`` (scene_interfaces/ObjectTrack, reliable, depth 10): recorded and listed
     in the futures; classes outside the CAD-120 vocabulary are ignored with a warning.
 Publishes (reliable, depth 10; markers depth 1)
@@ -14,8 +15,9 @@ Publishes (reliable, depth 10; markers depth 1)
     ``anticipation_markers`` (visualization_msgs/MarkerArray): anticipated hand paths and
     skeletons.
 Services
-    ``anticipate`` (Anticipate): anticipation for a given history; bad requests get
-    ``success=False`` and a message saying what was wrong.
+    ``anticipate`` (Anticipate): anticipation for a given history (at most
+    ``MAX_REQUEST_FRAMES`` frames; ``horizon_s`` and ``top_k`` 0 take the parameters); bad
+    requests get ``success=False`` and a message saying what was wrong.
 Parameters (``config/anticipation_node.yaml``)
     ``horizon_s``, ``top_k``, ``seed``, ``min_history_s`` and ``rate_hz`` take effect when set
     at run time; ``model_path``, ``data_dir`` and ``history_s`` are read at start-up only (a
@@ -44,6 +46,7 @@ from __future__ import annotations
 
 import sys
 import threading
+import time
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -80,6 +83,9 @@ _PARAMETERS = {
 #: Read at start-up only (the model and the per-person histories are built from them): a
 #: change at run time is refused, not silently ignored.
 STARTUP_ONLY = ('model_path', 'data_dir', 'history_s')
+# Most skeleton frames an Anticipate request may carry (100 s at 30 Hz): the service keeps
+# only the last history_s seconds, and each frame costs about 0.2 ms to convert and check.
+MAX_REQUEST_FRAMES = 3000
 KNOWN_OBJECT_CLASSES = ("cup", "microwave", "remote", "plate", "milk", "bowl", "book", "cloth",
                         "medcinebox", "box")
 
@@ -129,6 +135,8 @@ class AnticipationNode(Node):
         self._histories = {}
         self._frames_of = {}
         self._dirty = set()
+        self._dropped = {}              # (person_id, reason) -> frames since the last report
+        self._drops_reported = -float('inf')
         self._objects = {}
         self._job = None
         self._job_ready = threading.Condition()
@@ -190,10 +198,6 @@ class AnticipationNode(Node):
     # ---------------------------------------------------------------- inputs
     def _on_frame(self, msg):
         stamp, joints, conf = frame_to_arrays(msg)
-        if len(msg.joints) != 15:
-            self.get_logger().warn('skeleton frame without 15 joints dropped',
-                                   throttle_duration_sec=5.0)
-            return
         with self._lock:
             hist = self._histories.get(msg.person_id)
             if hist is None:
@@ -203,9 +207,26 @@ class AnticipationNode(Node):
             if status == ACCEPTED:
                 self._dirty.add(msg.person_id)
                 self._frames_of[msg.person_id] = msg.header.frame_id
+            else:
+                key = (msg.person_id, status)
+                self._dropped[key] = self._dropped.get(key, 0) + 1
         if status != ACCEPTED:
-            self.get_logger().warn(f'skeleton frame of {msg.person_id!r} dropped: {status}',
-                                   throttle_duration_sec=5.0)
+            self._report_drops()
+
+    def _report_drops(self, every_s=5.0):
+        """Warn, at most every ``every_s`` seconds, how many frames of whom were dropped why.
+
+        One summary instead of a throttled warning per frame, which would hide all people and
+        reasons but the first of each period.
+        """
+        now = time.monotonic()
+        with self._lock:
+            if not self._dropped or now - self._drops_reported < every_s:
+                return
+            dropped, self._dropped, self._drops_reported = self._dropped, {}, now
+        summary = ', '.join(f'{n} of {pid!r} ({reason})'
+                            for (pid, reason), n in sorted(dropped.items()))
+        self.get_logger().warn(f'skeleton frames dropped: {summary}')
 
     def _on_object(self, msg):
         if msg.object_class not in KNOWN_OBJECT_CLASSES:
@@ -217,6 +238,7 @@ class AnticipationNode(Node):
 
     # ---------------------------------------------------------------- periodic anticipation
     def _on_timer(self):
+        self._report_drops()
         if self.model is None:
             return
         with self._lock:
@@ -265,20 +287,25 @@ class AnticipationNode(Node):
         if self.model is None:
             response.message = self.model_error
             return response
-        horizon = request.horizon_s if request.horizon_s > 0 else self.config.horizon_s
+        horizon = request.horizon_s if request.horizon_s != 0 else self.config.horizon_s
         top_k = int(request.top_k) if request.top_k > 0 else self.config.top_k
-        if horizon > self.model.horizon_s + 1e-6:
-            response.message = (f'horizon_s: expected (0, {self.model.horizon_s:g}] seconds, '
-                                f'got {horizon:g}')
+        if not 0 < horizon <= self.model.horizon_s + 1e-6:
+            response.message = (f'horizon_s: expected (0, {self.model.horizon_s:g}] seconds, or 0 '
+                                f'for the default {self.config.horizon_s:g} s, got {horizon:g}')
+            return response
+        if request.seed < 0:
+            response.message = f'seed: expected >= 0, got {request.seed}'
             return response
         if not request.history:
             response.message = 'history: expected at least two skeleton frames, got none'
             return response
-        frames = []
-        for f in request.history:
-            if len(f.joints) != 15:
-                continue
-            frames.append(frame_to_arrays(f))
+        if len(request.history) > MAX_REQUEST_FRAMES:
+            response.message = (f'history: {len(request.history)} frames, more than the '
+                                f'{MAX_REQUEST_FRAMES} accepted; send the last '
+                                f'{self.config.history_s:g} s (the history the node uses)')
+            return response
+        # joints and confidence are fixed-size (15) arrays: every frame deserialises to 15 joints
+        frames = [frame_to_arrays(f) for f in request.history]
         hist, reasons = history_from_frames(frames, max_history_s=max(self.config.history_s, 1.0))
         unknown = [o.object_class for o in request.objects
                    if o.object_class not in KNOWN_OBJECT_CLASSES]
@@ -295,6 +322,8 @@ class AnticipationNode(Node):
         response.anticipation = futures_to_msg(futures, header, pid, horizon, known)
         response.success = True
         notes = []
+        if len(futures) < top_k:
+            notes.append(f'only {len(futures)} of the {top_k} futures requested could be sampled')
         if reasons:
             notes.append(f'dropped frames: {reasons}')
         if unknown:

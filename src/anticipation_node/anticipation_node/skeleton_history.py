@@ -7,6 +7,9 @@ sometimes late. ``SkeletonHistory`` keeps the last ``max_history_s`` seconds:
 * a frame that lost the torso or a joint of the right arm (the anticipated hand) is rejected
   (``"missing_required"``), as is one with more than ``max_missing`` lost joints or with no
   earlier frame to fill from (``"too_many_missing"``);
+* a frame that is no human skeleton in metres -- a joint farther than ``max_reach_m`` from the
+  torso (millimetres, say) or a coordinate beyond ``max_coordinate_m`` -- is rejected
+  (``"implausible"``);
 * otherwise each lost joint is filled with its last accepted position, relative to the torso
   (the body moves, the limb is assumed to keep its place on it).
 
@@ -41,12 +44,20 @@ class SkeletonHistory:
         Most lost joints a frame may have and still be accepted (filled).
     min_confidence : float
         Joints with confidence below this count as lost.
+    max_reach_m : float, metres
+        Farthest a joint may be from the torso (a standing adult's feet and raised hands are
+        within about 1 m of it).
+    max_coordinate_m : float, metres
+        Largest absolute joint coordinate accepted.
     """
 
-    def __init__(self, max_history_s=3.0, max_missing=4, min_confidence=0.05):
+    def __init__(self, max_history_s=3.0, max_missing=4, min_confidence=0.05, max_reach_m=3.0,
+                 max_coordinate_m=1e4):
         self.max_history_s = max_history_s
         self.max_missing = max_missing
         self.min_confidence = min_confidence
+        self.max_reach_m = max_reach_m
+        self.max_coordinate_m = max_coordinate_m
         self._frames = deque()
         self._last_rel = None
 
@@ -87,6 +98,10 @@ class SkeletonHistory:
             lost |= ~(c >= self.min_confidence)
         if np.any(lost[list(REQUIRED_JOINTS)]):
             return "missing_required"
+        seen = j[~lost]
+        if (np.any(np.abs(seen) > self.max_coordinate_m)
+                or np.any(np.linalg.norm(seen - j[TORSO], axis=1) > self.max_reach_m)):
+            return "implausible"
         if lost.sum() > self.max_missing or (lost.any() and self._last_rel is None):
             return "too_many_missing"
         j = j.copy()

@@ -22,6 +22,15 @@ def test_frame_round_trip_keeps_nan_and_confidence():
     assert stamp_to_s(s_to_stamp(3.999999999)) == pytest.approx(3.999999999, abs=1e-9)
 
 
+def test_frames_of_the_wrong_shape_are_refused_before_they_reach_a_message():
+    with pytest.raises(ValueError, match=r"joints: expected \(15, 3\) metres, got \(14, 3\)"):
+        arrays_to_frame(0.0, np.zeros((14, 3)))
+    with pytest.raises(ValueError, match=r"joints: expected \(15, 3\) metres, got \(45,\)"):
+        arrays_to_frame(0.0, np.zeros(45))
+    with pytest.raises(ValueError, match=r"confidence: expected \(15,\)"):
+        arrays_to_frame(0.0, np.zeros((15, 3)), confidence=np.ones(16))
+
+
 def test_futures_to_msg_and_markers():
     from std_msgs.msg import Header
     fut = [HandFuture(probability=p, times=np.arange(1, 4) / 15.0, hand=np.full((3, 3), p),

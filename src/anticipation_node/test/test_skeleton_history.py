@@ -48,6 +48,19 @@ def test_out_of_order_and_missing_joints():
         h.add(t[4], np.zeros((20, 3)))
 
 
+def test_frames_that_are_no_skeleton_in_metres_are_implausible():
+    t, J = _frames()
+    h = SkeletonHistory()
+    assert h.add(t[0], J[0] * 1000.0) == "implausible"        # millimetres
+    assert h.add(t[0], J[0] * 1e300) == "implausible"         # overflows in the model
+    assert h.add(t[0], J[0] + 2e4) == "implausible"
+    far_hand = J[0].copy()
+    far_hand[12] = far_hand[2] + (0.0, 0.0, 3.1)
+    assert h.add(t[0], far_hand) == "implausible"
+    assert len(h) == 0
+    assert h.add(t[0], J[0] + 5e3) == ACCEPTED                # far from the origin, still a body
+
+
 def test_first_frame_with_lost_joint_rejected():
     t, J = _frames()
     j = J[0].copy()

@@ -47,10 +47,10 @@ def node_startup(data_dir, repeats, horizon_s=3.0):
     import sys
 
     import rclpy
-    from rclpy.executors import SingleThreadedExecutor
     from scene_interfaces.srv import Anticipate
 
     from ..anticipation_conversion import arrays_to_frame
+    from ..client_node import anticipate_client
     from ..utkinect import load_utkinect
 
     seq = load_utkinect(data_dir)[0]
@@ -62,10 +62,7 @@ def node_startup(data_dir, repeats, horizon_s=3.0):
     out = []
     rclpy.init()
     try:
-        client_node = rclpy.create_node("anticipation_startup_benchmark")
-        executor = SingleThreadedExecutor()
-        executor.add_node(client_node)
-        client = client_node.create_client(Anticipate, "anticipate")
+        _, executor, client = anticipate_client("anticipation_startup_benchmark")
         for _ in range(repeats):
             t0 = time.perf_counter()
             proc = subprocess.Popen(
