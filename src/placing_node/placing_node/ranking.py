@@ -67,6 +67,40 @@ class PlacementModel:
         s = self.task_scores(X)
         return s[:, 0] if s.shape[1] == 1 else vote(s)
 
+    def task_model(self, name):
+        """The single-task model of task ``name`` (an ``object|area`` pair), or None.
+
+        A pair the model was trained on is ranked best by its own weights (the
+        SESO scenario of Sec. 7.5.2, Table 7.3), a new pair by the vote of all
+        tasks (NENO, Eq. 7.3 "different models vote").
+        """
+        if name not in self.tasks:
+            return None
+        i = self.tasks.index(name)
+        return PlacementModel(self.coef[i:i + 1], self.intercept[i:i + 1], [name])
+
+    def for_pair(self, object_class, area_class, known_pair=True):
+        """The model to rank one object class in one area class with, and a note saying which.
+
+        With ``known_pair`` and a task named ``object_class|area_class``,
+        that task's own model (:meth:`task_model`); otherwise the whole model
+        (the vote of all its tasks, or its single weight vector).
+
+        Returns
+        -------
+        model : PlacementModel
+        note : str
+        """
+        name = f'{object_class}|{area_class}'
+        own = self.task_model(name) if known_pair and len(self.tasks) > 1 else None
+        if own is not None:
+            return own, f'ranked by the task model {name} (a pair the model was trained on)'
+        if len(self.tasks) == 1:
+            return self, f'ranked by the single model {self.tasks[0]}'
+        why = 'known_pair_model is off' if known_pair is False and name in self.tasks \
+            else f'{name} is not one of them'
+        return self, f'ranked by the vote of {len(self.tasks)} task models ({why})'
+
     def save(self, path):
         np.savez(path, coef=self.coef, intercept=self.intercept, tasks=np.array(self.tasks))
 

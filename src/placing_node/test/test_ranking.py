@@ -127,3 +127,26 @@ def test_the_shipped_model_loads_and_has_one_task_per_pair():
     assert model.coef.shape[1] == 145
     assert set(model.tasks) <= {f'{o}|{a}' for o, a in catalog.PAIRS}
     assert np.all(np.isfinite(model.score(np.zeros((2, 145)))))
+
+
+def test_task_model_scores_as_its_own_row_of_the_vote():
+    X, y, tasks = _data()
+    est = SharedSparsitySVM(C=0.1, max_iter=300).fit(X, y, tasks)
+    model = PlacementModel.from_estimator(est, tasks=['mug|rack1', 'plate|flat'])
+    own = model.task_model('plate|flat')
+    assert own.tasks == ['plate|flat']
+    np.testing.assert_allclose(own.score(X), model.task_scores(X)[:, 1], rtol=1e-12, atol=1e-12)
+    assert model.task_model('spoon|hook') is None
+
+
+def test_for_pair_uses_the_task_model_of_a_known_pair_and_votes_otherwise():
+    coef, names = np.arange(3 * 145, dtype=float).reshape(3, 145), ['mug|rack1', 'plate|flat', 'plate|rack1']
+    model = PlacementModel(coef, [0.0, 1.0, 2.0], names)
+    own, note = model.for_pair('plate', 'flat')
+    assert own.tasks == ['plate|flat'] and 'task model plate|flat' in note
+    whole, note = model.for_pair('plate', 'dish_rack')
+    assert whole is model and 'vote of 3 task models' in note and 'plate|dish_rack' in note
+    whole, note = model.for_pair('plate', 'flat', known_pair=False)
+    assert whole is model and 'known_pair_model is off' in note
+    single = PlacementModel(coef[:1], [0.0], ['joint'])
+    assert single.for_pair('plate', 'flat')[0] is single

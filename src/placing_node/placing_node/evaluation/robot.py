@@ -14,6 +14,11 @@ orientation (P_preference).  With the pre-check, each ranked placement is
 first simulated with the object models (the thesis's "w/ obj models") and
 the first one that stays is executed; R0 is its rank.
 
+``--model PATH`` ranks with a saved model instead (the node's, e.g. the shipped
+``models/placing_model.npz``), with ``--use own`` its task model of the pair, as
+the node does for a pair it was trained on, or ``--use vote`` the vote of all its
+tasks, as the node does for a new pair; no data set is read then.
+
 The gripper stands in for the robot arms, which come later: it has no
 fingers and no collision geometry.
 
@@ -97,12 +102,21 @@ def train_model(data, pair_index, scenario, max_iter, models=None):
     return PlacementModel.from_estimator(make_learner('seso', max_iter).fit(data['X'][train], data['y'][train]))
 
 
-def run_pair(data, pair_index, trials, rng, max_iter, n_candidates=300, max_checks=30, log=print,
-             scenario='neno', models=None, reject_colliding=False):
-    name = data['pair_names'][pair_index]
+def saved_model(path, name, use):
+    """A saved PlacementModel for pair ``name``: its own task model (``use='own'``) or all tasks."""
+    model = PlacementModel.load(path)
+    if use == 'vote':
+        return model
+    own = model.task_model(name)
+    if own is None:
+        raise SystemExit(f'{path} has no task model of {name}')
+    return own
+
+
+def run_pair(name, model, trials, rng, n_candidates=300, max_checks=30, log=print, reject_colliding=False):
+    """Table 7.3 trials of one pair ``object|area`` ranked by ``model``; P_s, P_p (%) and R0."""
     o, a = name.split('|')
     obj, area = catalog.build_object(o), catalog.build_area(a)
-    model = train_model(data, pair_index, scenario, max_iter, models)
     res = {'without': [], 'with': [], 'R0': []}
     with StabilityLabeller(obj, area, LabelSettings(batch=1)) as checker:
         for _ in range(trials):
@@ -147,27 +161,37 @@ def main(argv=None):
     parser.add_argument('--reject-colliding', action='store_true',
                         help="drop candidates that start inside the area's cloud model before ranking (the node's default)")
     parser.add_argument('--all-pairs', action='store_true', help='all 27 pairs, not the 10 tasks of Table 7.3')
+    parser.add_argument('--model', help='rank with this saved model (.npz) instead of training from --data')
+    parser.add_argument('--use', choices=('own', 'vote'), default='own',
+                        help="with --model: the pair's own task model, or the vote of all tasks")
     parser.add_argument('--out', default='out/placing/robot.json')
     args = parser.parse_args(argv)
-    data = load_dataset(args.data)
     rng = np.random.default_rng(args.seed)
-    names = list(data['pair_names'])
-    if args.quick:
-        pairs = [names.index(n) for n in ('plate|flat', 'plate|rack1', 'candy_cane|flat', 'spoon|flat')]
-    elif args.all_pairs:
-        pairs = range(len(names))
-    else:
-        pairs = [names.index(n) for n in TABLE_7_3_TASKS]
     trials = 2 if args.quick else args.trials
-    t0 = time.time()
     max_iter = 500 if args.quick else args.max_iter
-    models = TaskModels(data, np.arange(data['X'].shape[1]), max_iter)
-    rows = [run_pair(data, p, trials, rng, max_iter, scenario=args.scenario, models=models,
-                    reject_colliding=args.reject_colliding) for p in pairs]
+    if args.model:
+        names = list(PlacementModel.load(args.model).tasks)
+    else:
+        data = load_dataset(args.data)
+        names = list(data['pair_names'])
+        models = TaskModels(data, np.arange(data['X'].shape[1]), max_iter)
+    if args.quick:
+        pairs = ['plate|flat', 'plate|rack1', 'candy_cane|flat', 'spoon|flat']
+    else:
+        pairs = names if args.all_pairs else list(TABLE_7_3_TASKS)
+    t0 = time.time()
+    rows = []
+    for name in pairs:
+        if args.model:
+            model = saved_model(args.model, name, args.use)
+        else:
+            model = train_model(data, names.index(name), args.scenario, max_iter, models)
+        rows.append(run_pair(name, model, trials, rng, reject_colliding=args.reject_colliding))
     os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
     with open(args.out, 'w') as f:
-        json.dump({'hyperparameters': HYPER, 'seed': args.seed, 'trials': trials, 'scenario': args.scenario,
-                   'rows': rows}, f, indent=1)
+        json.dump({'hyperparameters': HYPER, 'seed': args.seed, 'trials': trials,
+                   'scenario': f'{args.model} ({args.use})' if args.model else args.scenario,
+                   'reject_colliding': args.reject_colliding, 'rows': rows}, f, indent=1)
     print(f'\n| pair | Ps w/o check (%) | Pp w/o check (%) | R0 with check | Ps with check (%) | Pp with check (%) |')
     print('|---|---|---|---|---|---|')
     for r in rows:
