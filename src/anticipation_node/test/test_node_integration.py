@@ -204,7 +204,8 @@ def test_bad_requests_are_answered_and_a_good_one_follows(client, node_process):
     accepted = (
         (Anticipate.Request(history=list(reversed(good.history))), 'ok'),      # sorted by stamp
         (Anticipate.Request(history=good.history + good.history), "'out_of_order': 60"),
-        (Anticipate.Request(history=frames(lost(12, 5))), "dropped frames: {'missing_required': 12}"),
+        (Anticipate.Request(history=frames(lost(12, 5))),
+         "dropped frames: {'missing_required': 12}"),
         (Anticipate.Request(history=frames(lost(13, 2))), 'ok'),       # left foot: filled
         (Anticipate.Request(history=good.history, top_k=2 ** 32 - 1),
          f'only {N_CANDIDATES} of the {2 ** 32 - 1} futures requested could be sampled'),
@@ -237,7 +238,7 @@ def test_node_anticipates_over_dds_and_survives_bad_input(client, node_process):
     node.create_subscription(MarkerArray, 'anticipation_markers', markers.append, 1)
     pub = node.create_publisher(SkeletonFrame, 'skeleton_frames', qos_profile_sensor_data)
     objs = node.create_publisher(ObjectTrack, 'object_tracks', 10)
-    assert spin_until(lambda: pub.get_subscription_count() > 0 and objs.get_subscription_count() > 0,
+    assert spin_until(lambda: pub.get_subscription_count() and objs.get_subscription_count(),
                       executor, 30.0)
 
     # object tracks: an unknown class, and a known one with 10^5 observations
