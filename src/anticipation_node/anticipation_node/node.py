@@ -3,12 +3,14 @@
 Subscribes
     ``skeleton_frames`` (scene_interfaces/SkeletonFrame, SensorDataQoS: best effort, depth 5;
     a late frame is worth nothing and best effort also accepts reliable publishers such as a
-    bag replay). Frames are kept per ``person_id``; lost joints (NaN / zero confidence) are
+    bag replay). Frames are kept per ``person_id`` (of the last ``MAX_PEOPLE`` people heard
+    of, with a warning when one is forgotten); lost joints (NaN / zero confidence) are
     filled from the last frame or the frame is dropped, late frames and frames that are no
     skeleton in metres are dropped (``skeleton_history.py``); a warning at most every 5 s
     counts the dropped frames per person and reason.
-    ``object_tracks`` (scene_interfaces/ObjectTrack, reliable, depth 10): recorded and listed
-    in the futures; classes outside the CAD-120 vocabulary are ignored with a warning.
+    ``object_tracks`` (scene_interfaces/ObjectTrack, reliable, depth 10): recorded (the last
+    ``MAX_OBJECTS`` objects heard of) and listed in the futures; classes outside the CAD-120
+    vocabulary are ignored with a warning.
 Publishes (reliable, depth 10; markers depth 1)
     ``anticipations`` (ActivityAnticipation) at ``rate_hz`` for every person whose history is
     long enough: the top-k futures with right-hand trajectories.
@@ -65,7 +67,7 @@ from .anticipation_conversion import (frame_to_arrays, futures_to_markers, futur
                                       s_to_stamp)
 from .data_paths import default_data_dir
 from .default_model import default_model_path, learn_default_model
-from .skeleton_history import ACCEPTED, SkeletonHistory, history_from_frames
+from .skeleton_history import ACCEPTED, PersonHistories, history_from_frames
 
 _PARAMETERS = {
     'model_path': ('default', 'Trained GP-LCRF hand model (.npz); "default": the model shipped '
@@ -86,6 +88,10 @@ STARTUP_ONLY = ('model_path', 'data_dir', 'history_s')
 # Most skeleton frames an Anticipate request may carry (100 s at 30 Hz): the service keeps
 # only the last history_s seconds, and each frame costs about 0.2 ms to convert and check.
 MAX_REQUEST_FRAMES = 3000
+# People and objects remembered from the topics (a Kinect tracks 6 people): beyond these, the
+# person or object heard of longest ago is forgotten, so new ids cannot exhaust memory.
+MAX_PEOPLE = 32
+MAX_OBJECTS = 64
 KNOWN_OBJECT_CLASSES = ("cup", "microwave", "remote", "plate", "milk", "bowl", "book", "cloth",
                         "medcinebox", "box")
 
@@ -132,7 +138,8 @@ class AnticipationNode(Node):
         self.model = None
         self.model_error = 'model still loading'
         self._lock = threading.Lock()
-        self._histories = {}
+        self._histories = PersonHistories(max_people=MAX_PEOPLE,
+                                          max_history_s=self.config.history_s)
         self._frames_of = {}
         self._dirty = set()
         self._dropped = {}              # (person_id, reason) -> frames since the last report
@@ -199,17 +206,19 @@ class AnticipationNode(Node):
     def _on_frame(self, msg):
         stamp, joints, conf = frame_to_arrays(msg)
         with self._lock:
-            hist = self._histories.get(msg.person_id)
-            if hist is None:
-                hist = self._histories[msg.person_id] = SkeletonHistory(
-                    max_history_s=self.config.history_s)
-            status = hist.add(stamp, joints, conf)
+            status, forgotten = self._histories.add(msg.person_id, stamp, joints, conf)
+            for pid in forgotten:
+                self._frames_of.pop(pid, None)
+                self._dirty.discard(pid)
             if status == ACCEPTED:
                 self._dirty.add(msg.person_id)
                 self._frames_of[msg.person_id] = msg.header.frame_id
             else:
                 key = (msg.person_id, status)
                 self._dropped[key] = self._dropped.get(key, 0) + 1
+        if forgotten:
+            self.get_logger().warn(f'more than {MAX_PEOPLE} people: forgot {forgotten} (heard '
+                                   f'of longest ago)', throttle_duration_sec=5.0)
         if status != ACCEPTED:
             self._report_drops()
 
@@ -224,8 +233,10 @@ class AnticipationNode(Node):
             if not self._dropped or now - self._drops_reported < every_s:
                 return
             dropped, self._dropped, self._drops_reported = self._dropped, {}, now
-        summary = ', '.join(f'{n} of {pid!r} ({reason})'
-                            for (pid, reason), n in sorted(dropped.items()))
+        items = sorted(dropped.items())
+        summary = ', '.join(f'{n} of {pid!r} ({reason})' for (pid, reason), n in items[:10])
+        if len(items) > 10:
+            summary += f' and {sum(n for _, n in items[10:])} more of {len(items) - 10} others'
         self.get_logger().warn(f'skeleton frames dropped: {summary}')
 
     def _on_object(self, msg):
@@ -234,7 +245,10 @@ class AnticipationNode(Node):
                                    f'{msg.object_id!r} ignored', throttle_duration_sec=5.0)
             return
         with self._lock:
+            self._objects.pop(msg.object_id, None)      # the latest heard of last
             self._objects[msg.object_id] = msg.object_class
+            while len(self._objects) > MAX_OBJECTS:
+                del self._objects[next(iter(self._objects))]
 
     # ---------------------------------------------------------------- periodic anticipation
     def _on_timer(self):

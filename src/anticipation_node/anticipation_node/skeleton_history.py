@@ -27,7 +27,8 @@ from .skeleton import N_JOINTS, pose_vectors
 from .trajectory import resample
 from .utkinect import RIGHT_ELBOW, RIGHT_HAND, RIGHT_SHOULDER, TORSO
 
-__all__ = ["SkeletonHistory", "ACCEPTED", "REQUIRED_JOINTS", "history_from_frames"]
+__all__ = ["SkeletonHistory", "PersonHistories", "ACCEPTED", "REQUIRED_JOINTS",
+           "history_from_frames"]
 
 ACCEPTED = "ok"
 REQUIRED_JOINTS = (TORSO, RIGHT_SHOULDER, RIGHT_ELBOW, RIGHT_HAND)
@@ -134,6 +135,54 @@ class SkeletonHistory:
         h, root = pose_vectors(np.stack([f[1] for f in self._frames]))
         grid = t[-1] - np.arange(int(np.floor((t[-1] - t[0]) * RATE_HZ)), -1, -1) / RATE_HZ
         return resample(t, h, grid), resample(t, root, grid), float(t[-1])
+
+
+class PersonHistories:
+    """The ``SkeletonHistory`` of each of the ``max_people`` people who sent a frame last.
+
+    A new person beyond ``max_people`` makes the one whose last frame is oldest (by arrival)
+    forgotten, so a stream of new ``person_id`` values keeps memory bounded.
+
+    Parameters
+    ----------
+    max_people : int
+    max_history_s : float, seconds kept per person
+    """
+
+    def __init__(self, max_people=32, max_history_s=3.0):
+        self.max_people = max_people
+        self.max_history_s = max_history_s
+        self._people = {}               # arrival order: the person seen longest ago first
+
+    def __len__(self):
+        return len(self._people)
+
+    def __contains__(self, person_id):
+        return person_id in self._people
+
+    def __getitem__(self, person_id) -> SkeletonHistory:
+        return self._people[person_id]
+
+    def add(self, person_id, stamp_s, joints, confidence=None) -> tuple:
+        """Offer one frame of ``person_id`` (as ``SkeletonHistory.add``).
+
+        Returns
+        -------
+        status : str
+            ``ACCEPTED`` or the reason the frame was rejected.
+        forgotten : list of str
+            People forgotten to make room for a new one.
+        """
+        hist = self._people.pop(person_id, None)
+        forgotten = []
+        if hist is None:
+            hist = SkeletonHistory(max_history_s=self.max_history_s)
+            while len(self._people) >= self.max_people:
+                oldest = next(iter(self._people))
+                del self._people[oldest]
+                forgotten.append(oldest)
+        self._people[person_id] = hist
+        return hist.add(stamp_s, joints, confidence), forgotten
 
 
 def history_from_frames(frames, max_history_s=10.0) -> tuple:

@@ -229,6 +229,7 @@ def test_node_anticipates_over_dds_and_survives_bad_input(client, node_process):
 
     from anticipation_node.anticipation_conversion import arrays_to_frame
     from anticipation_node.client_node import spin_until
+    from anticipation_node.node import MAX_PEOPLE
 
     node, executor, anticipate = client
     proc, log = node_process
@@ -247,8 +248,10 @@ def test_node_anticipates_over_dds_and_survives_bad_input(client, node_process):
     objs.publish(ObjectTrack(object_id='big_cup', object_class='cup', positions=many))
     # frames: too short a history (p_short), millimetres (p_mm), and p2 with NaN joints and
     # late stamps among good frames
-    # late stamps among good frames, at about a tracker's 30 Hz
-    for name, skeletons in (('p_short', J[:3]), ('p_mm', 1000.0 * J[:20])):
+    # late stamps among good frames, after a crowd of more people than the node remembers,
+    # at about a tracker's 30 Hz
+    crowd = [(f'crowd{k}', J[:1]) for k in range(MAX_PEOPLE + 5)]
+    for name, skeletons in crowd + [('p_short', J[:3]), ('p_mm', 1000.0 * J[:20])]:
         for a, b in zip(t, skeletons):
             pub.publish(arrays_to_frame(a, b, person_id=name))
             spin_until(lambda: False, executor, 1 / 30, step_s=0.01)
@@ -273,11 +276,11 @@ def test_node_anticipates_over_dds_and_survives_bad_input(client, node_process):
     msg = with_big_cup()[-1]
     assert abs(sum(f.probability for f in msg.futures) - 1) < 1e-5
     assert any(m.type == m.LINE_STRIP for m in markers[-1].markers)
-    assert {m.person_id for m in got} == {'p2'}          # p_short and p_mm: nothing to anticipate
+    assert {m.person_id for m in got} == {'p2'}      # the others: too short or no skeleton
     assert proc.poll() is None, log.read_text()
     # dropped frames are counted per person and reason in a warning (one every 5 s at most);
     # best effort may lose a few of p2's bad frames, but not all of them
     words = ("skeleton frames dropped: ", "of 'p2' (", "of 'p_mm' (implausible)",
-             "unknown object class 'spaceship'")
+             "unknown object class 'spaceship'", f'more than {MAX_PEOPLE} people: forgot')
     assert spin_until(lambda: all(w in log.read_text() for w in words), executor, 15.0), \
         log.read_text()

@@ -1,7 +1,8 @@
 import numpy as np
 import pytest
 
-from anticipation_node.skeleton_history import ACCEPTED, SkeletonHistory, history_from_frames
+from anticipation_node.skeleton_history import (ACCEPTED, PersonHistories, SkeletonHistory,
+                                                 history_from_frames)
 
 from synthetic import arm_swing_sequence
 
@@ -86,3 +87,19 @@ def test_history_from_unsorted_frames():
     shuffled = [frames[i] for i in rng.permutation(len(frames))] + [frames[3]]
     h, reasons = history_from_frames(shuffled)
     assert len(h) == len(frames) and reasons == {"out_of_order": 1}
+
+
+def test_a_stream_of_new_people_forgets_the_one_seen_longest_ago():
+    t, J = _frames()
+    people = PersonHistories(max_people=3)
+    for k, pid in enumerate(["a", "b", "c"]):
+        assert people.add(pid, t[k], J[k]) == (ACCEPTED, [])
+    assert people.add("a", t[3], J[3]) == (ACCEPTED, [])       # a was seen again: b is oldest
+    assert people.add("d", t[4], J[4]) == (ACCEPTED, ["b"])
+    status, forgotten = people.add("e", t[5], J[5] * 1000.0)    # a rejected frame still counts
+    assert status == "implausible" and forgotten == ["c"]
+    assert len(people) == 3 and "b" not in people and "a" in people
+    assert len(people["a"]) == 2 and len(people["e"]) == 0
+    for k in range(100):
+        people.add(f"x{k}", t[6], J[6])
+    assert len(people) == 3 and "x99" in people
