@@ -26,10 +26,11 @@ if [ "$STATUS" -eq 0 ]; then
   echo "[demo] arranging objects in a generated office (sim_bridge generate_scene -> ilcrf_node arrange_objects)"
   python "$WS/tools/arrangement_demo.py" --room-type office --seed 0 || STATUS=$?
 fi
-# 3. How to place an object it has only seen: a plate in a dish rack, ranked and checked.
+# 3. How to place an object it has only seen: a martini glass in a dish rack, ranked and checked
+#    (a task the shipped model does well; docs/results/placing.md has every task, failures included).
 if [ "$STATUS" -eq 0 ]; then
-  echo "[demo] placing a perceived plate in a dish rack (placing_node plan_placements, check_stability)"
-  python "$WS/tools/placing_demo.py" --object plate --area rack1 --top-k 3 || STATUS=$?
+  echo "[demo] placing a perceived martini glass in a dish rack (placing_node plan_placements, check_stability)"
+  python "$WS/tools/placing_demo.py" --object martini_glass --area rack3 --top-k 3 || STATUS=$?
 fi
 # 4. What a watched person does next: real UTKinect skeletons (skipped without the shared data).
 if [ "$STATUS" -eq 0 ]; then

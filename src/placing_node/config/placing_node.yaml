@@ -2,6 +2,7 @@
 /**:
   ros__parameters:
     model_path: ''    # Trained placing model (.npz); empty: the model shipped with the package.
+    known_pair_model: true    # Rank a request whose object and area item_class name a task of the model ('<object>|<area>', e.g. plate|rack1) with that task's own weights (SESO); otherwise, or when false, with the vote of all tasks (NENO).
     top_k: 5    # Default number of ranked placements per object (>= 1).
     seed: 0    # Seed of candidate sampling.
     n_candidates: 300    # Candidate placements sampled per request (>= 1).

@@ -6,8 +6,13 @@ the request header (z up; a cloud whose non-empty ``frame_id`` differs is
 refused, since the node has no tf to transform it).  The answer is the ``top_k`` placements ranked by
 the learned model (Sec. 7.4), best first.  Each pose is that of the object's
 frame -- the centroid of its cloud, with the axes of the request frame -- in
-the request frame.  ``score`` is the model's vote the placements were ranked
-by; without a check ``stability_score`` is that vote too, and
+the request frame.  A request whose object and area ``item_class`` name a
+task of the model (``<object>|<area>``, e.g. ``plate|rack1``: the shipped
+model has one per pair of ``catalog.PAIRS``) is ranked by that task's own
+weights, as in the thesis's SESO experiments (Table 7.3); any other by the
+vote of all tasks (NENO; ``known_pair_model`` false: always the vote); the
+message says which.  ``score`` is the score the placements were ranked by
+(that task's margin, or the vote); without a check ``stability_score`` is that score too, and
 ``semantic_score`` is NaN (the model scores stable-and-preferred placements
 jointly, Sec. 7.4).
 
@@ -54,6 +59,9 @@ from placing_node.ranking import PlacementModel, RankSettings, rank_and_screen
 
 _PARAMETERS = {
     'model_path': ('', 'Trained placing model (.npz); empty: the model shipped with the package.'),
+    'known_pair_model': (True, "Rank a request whose object and area item_class name a task of the model "
+                               "('<object>|<area>', e.g. plate|rack1) with that task's own weights (SESO); "
+                               "otherwise, or when false, with the vote of all tasks (NENO)."),
     'top_k': (5, 'Default number of ranked placements per object (>= 1).'),
     'seed': (0, 'Seed of candidate sampling.'),
     'n_candidates': (300, 'Candidate placements sampled per request (>= 1).'),
@@ -85,6 +93,7 @@ class PlacingConfig:
     """Parameters of the node, read once and handed to the core."""
 
     model_path: str
+    known_pair_model: bool
     top_k: int
     seed: int
     n_candidates: int
@@ -104,8 +113,9 @@ def _config_from(values: dict) -> PlacingConfig:
     path = values['model_path'] or shipped_model_path()
     if not os.path.exists(path):
         raise ValueError(f'model_path: no model file at {path!r}')
-    return PlacingConfig(path, int(values['top_k']), int(values['seed']), int(values['n_candidates']),
-                         bool(values['reject_colliding']), int(values['max_stability_checks']), str(values['object_model']),
+    return PlacingConfig(path, bool(values['known_pair_model']), int(values['top_k']), int(values['seed']),
+                         int(values['n_candidates']), bool(values['reject_colliding']),
+                         int(values['max_stability_checks']), str(values['object_model']),
                          str(values['area_model']))
 
 
@@ -164,8 +174,9 @@ class PlacingNode(Node):
                 f'expected exactly one object and one area (single-object placing), got '
                 f'{len(request.objects)} objects and {len(request.areas)} areas; multi-object '
                 f'placing (thesis Sec. 7.6) is not implemented yet')
-        config, model = self.config, self.model
+        config = self.config
         obj, area = request.objects[0], request.areas[0]
+        model, ranked_by = self.model.for_pair(obj.item_class, area.item_class, config.known_pair_model)
         _check_frames(request.header.frame_id, obj.cloud.header.frame_id, area.cloud.header.frame_id)
         obj_pts = cloud_points(obj.cloud, name='object cloud')
         area_pts = cloud_points(area.cloud, name='area cloud')
@@ -190,17 +201,17 @@ class PlacingNode(Node):
             raise PlacingInputError(f'no collision model of the clouds could be simulated ({exc})') from exc
         if screened is None:
             return self._placements(obj, area, ranked, range(len(ranked.scores)), ranked.scores), \
-                f'{len(ranked.scores)} placements ranked (scores are model votes; no stability check)'
+                f'{len(ranked.scores)} placements {ranked_by} (no stability check)'
         checked = (f'{screened.checked} of the {screened.examined} best-ranked of {len(ranked.scores)} '
                    f'simulated with models built from the clouds ({screened.colliding} skipped: they '
                    f'start in collision)')
         if len(screened.passed) == 0:
-            return [], (f'no placement stayed in the stability check: {checked}; try another area, '
-                        f'a cloud with fewer gaps, or a larger max_stability_checks')
+            return [], (f'no placement stayed in the stability check: {checked}, {ranked_by}; try another '
+                        f'area, a cloud with fewer gaps, or a larger max_stability_checks')
         n = len(screened.passed)
         head = f'{n} placements' if n == top_k else f'only {n} of the {top_k} requested placements'
         return self._placements(obj, area, ranked, screened.passed, np.ones(n)), \
-            f'{head} stayed in the stability check; {checked}'
+            f'{head} stayed in the stability check; {checked}; {ranked_by}'
 
     @staticmethod
     def _placements(obj, area, ranked, indices, stability):

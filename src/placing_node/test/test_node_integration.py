@@ -63,10 +63,11 @@ def test_cloud_and_pose_round_trip():
 @pytest.fixture(scope='module')
 def node_process(tmp_path_factory):
     tmp = tmp_path_factory.mktemp('placing')
-    coef = np.zeros(145)
-    coef[0] = -100.0  # prefer a short fall
+    coef = np.zeros((2, 145))
+    coef[0, 0] = -100.0  # box|table: prefer a short fall
+    coef[1, 0] = 100.0   # cup|table: prefer a long one
     model = tmp / 'model.npz'
-    PlacementModel(coef, [0.0], ['hand']).save(model)
+    PlacementModel(coef, [0.0, 0.0], ['box|table', 'cup|table']).save(model)
     env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
                ROS_DOMAIN_ID=os.environ.get('ROS_DOMAIN_ID', '44'))
     os.environ.update(ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', ROS_DOMAIN_ID=env['ROS_DOMAIN_ID'])
@@ -113,10 +114,11 @@ def _slope(degrees=60.0):
     return np.column_stack([xx.ravel(), yy.ravel() * np.cos(t), 0.7 + yy.ravel() * np.sin(t)])
 
 
-def _request(objects, areas, top_k=3, check_stability=False):
+def _request(objects, areas, top_k=3, check_stability=False, object_class='box'):
     req = PlanPlacements.Request()
     req.check_stability = check_stability
-    req.objects = [PlacingItem(id=f'o{i}', item_class='box', cloud=points_to_cloud(p)) for i, p in enumerate(objects)]
+    req.objects = [PlacingItem(id=f'o{i}', item_class=object_class, cloud=points_to_cloud(p))
+                   for i, p in enumerate(objects)]
     req.areas = [PlacingItem(id=f'a{i}', item_class='table', cloud=points_to_cloud(p)) for i, p in enumerate(areas)]
     req.top_k = top_k
     return req
@@ -229,3 +231,22 @@ def test_check_stability_keeps_placements_that_stay_or_says_none_did(client_node
     assert 'no placement stayed' in none.message and f'{MAX_CHECKS} of the' in none.message, none.message
     assert node_process.poll() is None
     assert _call(client_node, _request([_box()], [_plane()])).success  # and it keeps answering
+
+
+def test_a_known_pair_is_ranked_by_its_task_model_and_a_new_one_by_the_vote(client_node, node_process):
+    own = _call(client_node, _request([_box()], [_plane()]))
+    assert own.success and 'ranked by the task model box|table' in own.message, own.message
+    new = _call(client_node, _request([_box()], [_plane()], object_class='bowl'))
+    assert new.success and 'vote of 2 task models (bowl|table is not one of them)' in new.message, new.message
+    checked = _call(client_node, _request([_box()], [_plane()], check_stability=True, object_class='cup'))
+    assert checked.success and 'ranked by the task model cup|table' in checked.message, checked.message
+
+
+def test_the_parameter_file_gives_the_node_defaults():
+    from pathlib import Path
+
+    import yaml
+    from placing_node.node import _PARAMETERS
+    config = Path(__file__).resolve().parents[1] / 'config' / 'placing_node.yaml'
+    values = yaml.safe_load(config.read_text())['/**']['ros__parameters']
+    assert values == {name: default for name, (default, _) in _PARAMETERS.items()}

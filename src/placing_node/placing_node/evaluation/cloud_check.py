@@ -42,6 +42,7 @@ from placing_node.cloud_models import CloudModelSettings, CloudStabilityChecker
 from placing_node.dataset import perceive
 from placing_node.evaluation.robot import TABLE_7_3_TASKS
 from placing_node.labeller import LabelSettings, StabilityLabeller
+from placing_node.preferences import preferred
 from placing_node.ranking import PlacementModel, RankSettings, rank_and_screen
 
 SHIPPED_MODEL = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))),
@@ -92,8 +93,13 @@ def summarise(rows, name):
 
 
 def time_request(object_name, area_name, model, rng, top_k=5, max_checks=30, n_candidates=300,
-                 settings=CloudModelSettings()):
-    """Time the node's work for one request with check_stability (seconds) and label its answer."""
+                 settings=CloudModelSettings(), known_pair=True):
+    """Time the node's work for one request with check_stability (seconds) and label its answer.
+
+    The request is ranked as the node ranks it: by the pair's own task model
+    when ``model`` has one and ``known_pair`` (``known_pair_model``), else by the vote.
+    """
+    model, _ = model.for_pair(object_name, area_name, known_pair)
     obj, area = catalog.build_object(object_name), catalog.build_area(area_name)
     oc, ac = perceive(obj, rng), perceive(area, rng)
     centre = oc.mean(axis=0)
@@ -107,11 +113,13 @@ def time_request(object_name, area_name, model, rng, top_k=5, max_checks=30, n_c
     rot = ranked.rotations[:screened.examined]
     trans = ranked.translations[:screened.examined] - rot @ centre
     with StabilityLabeller(obj, area, LabelSettings()) as lab:
-        stable, colliding, _ = lab.label(rot, trans)
+        stable, colliding, final = lab.label(rot, trans)
     truly = (stable & ~colliding)[screened.passed]
+    liked = (truly & preferred(obj, area_name, final[screened.passed])) if len(truly) else truly
     return {'task': f'{object_name}|{area_name}', 'total_s': total,
             'examined': screened.examined, 'checked': screened.checked, 'colliding': screened.colliding, 'passed': len(screened.passed),
-            'truly_colliding': int(colliding.sum()), 'truly_stable': truly.tolist()}
+            'truly_colliding': int(colliding.sum()), 'truly_stable': truly.tolist(),
+            'truly_stable_preferred': liked.tolist()}
 
 
 # object model / area model of each variant; 'hull' is the node's default
@@ -134,6 +142,8 @@ def main(argv=None):
     parser.add_argument('--requests', type=int, default=10,
                         help='time this many requests with check_stability (Table 7.3 tasks; 0: none)')
     parser.add_argument('--model', default=SHIPPED_MODEL, help='placing model (.npz) of the timed requests')
+    parser.add_argument('--vote', action='store_true',
+                        help="rank the timed requests by the vote of all tasks (the node's known_pair_model false)")
     parser.add_argument('--out', default='out/placing/cloud_check.json')
     args = parser.parse_args(argv)
     variants = {v: VARIANTS[v] for v in args.variants}
@@ -151,7 +161,8 @@ def main(argv=None):
         print(f'{o}|{a}: agreement {line}', flush=True)
     summary = [summarise(rows, v) for v in variants] if rows else []
     model = PlacementModel.load(args.model)
-    requests = [time_request(*task.split('|'), model, rng) for task in TABLE_7_3_TASKS[:args.requests]]
+    requests = [time_request(*task.split('|'), model, rng, known_pair=not args.vote)
+                for task in TABLE_7_3_TASKS[:args.requests]]
     os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
     with open(args.out, 'w') as f:
         json.dump({'seed': args.seed, 'per_pair': n, 'summary': summary, 'rows': rows, 'requests': requests},
@@ -177,15 +188,17 @@ def print_summary(summary):
 def print_requests(requests):
     """The table of :func:`time_request` rows, in Markdown."""
     print('\n| task | total (s) | examined | simulated | in collision with the true models | passed | '
-          'truly stable |')
-    print('|---|---|---|---|---|---|---|')
+          'truly stable | truly stable and preferred |')
+    print('|---|---|---|---|---|---|---|---|')
     for r in requests:
         print(f"| {r['task'].replace('|', ' / ')} | {r['total_s']:.2f} | {r['examined']} | {r['checked']} | "
-              f"{r['truly_colliding']} | {r['passed']} | {sum(r['truly_stable'])} |")
+              f"{r['truly_colliding']} | {r['passed']} | {sum(r['truly_stable'])} | "
+              f"{sum(r['truly_stable_preferred'])} |")
     totals = [r['total_s'] for r in requests]
     passed = sum(r['passed'] for r in requests)
     print(f'request with check_stability: median {np.median(totals):.2f} s, max {np.max(totals):.2f} s; '
-          f"{sum(sum(r['truly_stable']) for r in requests)} of {passed} returned placements truly stable")
+          f"{sum(sum(r['truly_stable']) for r in requests)} of {passed} returned placements truly stable, "
+          f"{sum(sum(r['truly_stable_preferred']) for r in requests)} also preferred")
 
 
 if __name__ == '__main__':
