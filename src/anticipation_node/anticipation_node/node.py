@@ -49,6 +49,7 @@ from __future__ import annotations
 import sys
 import threading
 import time
+import traceback
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -286,6 +287,10 @@ class AnticipationNode(Node):
                 except ValueError as e:
                     self.get_logger().warn(f'anticipation of {pid!r} skipped: {e}',
                                            throttle_duration_sec=5.0)
+                    continue
+                except Exception:  # a bug: say so loudly, keep anticipating for everyone else
+                    self.get_logger().error(f'anticipation of {pid!r} failed:\n{traceback.format_exc()}',
+                                            throttle_duration_sec=5.0)
                     continue
                 header = Header(stamp=s_to_stamp(stamp), frame_id=frame)
                 with self._lock:

@@ -67,3 +67,26 @@ def test_the_service_answers_with_the_new_default_top_k(anticipation):
     response = anticipation._on_anticipate(request, Anticipate.Response())
     assert response.success, response.message
     assert len(response.anticipation.futures) == 2
+
+
+class _FailingModel:
+    """Stands in for a model with a bug: every anticipation raises."""
+
+    def anticipate(self, *args, **kwargs):
+        raise RuntimeError('a bug in the model')
+
+
+def test_a_failing_topic_anticipation_is_logged_and_the_worker_goes_on(anticipation):
+    deadline = time.monotonic() + 30.0
+    while anticipation.model is None and time.monotonic() < deadline:
+        time.sleep(0.05)
+    anticipation.model = _FailingModel()
+    for _ in range(2):   # two batches: the worker survives the first
+        with anticipation._job_ready:
+            anticipation._job = [('p1', None, None, 1.0, 'world')]
+            anticipation._job_ready.notify()
+        deadline = time.monotonic() + 5.0
+        while anticipation._job is not None and time.monotonic() < deadline:
+            time.sleep(0.01)
+        time.sleep(0.1)
+        assert anticipation._job is None and anticipation._worker.is_alive()
