@@ -178,6 +178,10 @@ class AnticipationNode(Node):
             config = _config_from(values)
         except (ValueError, TypeError) as e:
             return SetParametersResult(successful=False, reason=str(e))
+        model = self.model
+        if model is not None and config.horizon_s > model.horizon_s + 1e-9:
+            return SetParametersResult(successful=False, reason=(
+                f'horizon_s: {config.horizon_s:g} s is beyond the loaded model\'s {model.horizon_s:g} s'))
         if config.rate_hz != self.config.rate_hz:
             self._timer.timer_period_ns = int(round(1e9 / config.rate_hz))
         self.config = config
@@ -202,6 +206,10 @@ class AnticipationNode(Node):
         self.model = model
         self.get_logger().info(f'model ready (latent dim {model.n_components}, horizon up to '
                                f'{model.horizon_s:g} s)')
+        if self.config.horizon_s > model.horizon_s + 1e-9:
+            self.get_logger().error(f'horizon_s {self.config.horizon_s:g} s is beyond the model\'s '
+                                    f'{model.horizon_s:g} s: topic anticipations are skipped until '
+                                    f'horizon_s is set within it')
 
     # ---------------------------------------------------------------- inputs
     def _on_frame(self, msg):

@@ -90,3 +90,14 @@ def test_a_failing_topic_anticipation_is_logged_and_the_worker_goes_on(anticipat
             time.sleep(0.01)
         time.sleep(0.1)
         assert anticipation._job is None and anticipation._worker.is_alive()
+
+
+def test_a_horizon_beyond_the_loaded_model_is_refused(anticipation):
+    deadline = time.monotonic() + 30.0
+    while anticipation.model is None and time.monotonic() < deadline:
+        time.sleep(0.05)
+    anticipation.model.horizon_s = limit = 2.0   # as if the model had been fitted for 2 s
+    result = _set(anticipation, 'horizon_s', limit + 1.0)
+    assert not result.successful and "beyond the loaded model's" in result.reason
+    assert anticipation.config.horizon_s == 3.0   # kept
+    assert _set(anticipation, 'horizon_s', limit).successful
