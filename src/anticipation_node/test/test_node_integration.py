@@ -250,7 +250,8 @@ def test_node_anticipates_over_dds_and_survives_bad_input(client, node_process):
     # late stamps among good frames
     # late stamps among good frames, after a crowd of more people than the node remembers,
     # at about a tracker's 30 Hz
-    crowd = [(f'crowd{k}', J[:1]) for k in range(MAX_PEOPLE + 5)]
+    # (twice as many as it remembers, two frames each: best effort may lose many of them)
+    crowd = [(f'crowd{k}', J[:2]) for k in range(2 * MAX_PEOPLE)]
     for name, skeletons in crowd + [('p_short', J[:3]), ('p_mm', 1000.0 * J[:20])]:
         for a, b in zip(t, skeletons):
             pub.publish(arrays_to_frame(a, b, person_id=name))
