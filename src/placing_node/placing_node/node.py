@@ -55,7 +55,7 @@ from scene_interfaces.srv import PlanPlacements
 from placing_node.cloud_models import CloudModelSettings
 from placing_node.clouds import PlacingInputError
 from placing_node.conversion import cloud_points, pose_msg
-from placing_node.ranking import PlacementModel, RankSettings, rank_and_screen
+from placing_node.ranking import PlacementModel, RankSettings, rank_and_screen, shipped_model_path
 
 _PARAMETERS = {
     'model_path': ('', 'Trained placing model (.npz); empty: the model shipped with the package.'),
@@ -73,19 +73,6 @@ _PARAMETERS = {
     'area_model': ('parts', "For reject_colliding and check_stability: the area's collision model built from its cloud, "
                             "'parts' (convex parts of an octree) or 'cubes' (one 7.5 mm cube per 5 mm voxel)."),
 }
-
-
-def shipped_model_path():
-    """The model installed with the package (share/placing_node/models), or the source tree's."""
-    try:
-        from ament_index_python.packages import get_package_share_directory
-        path = os.path.join(get_package_share_directory('placing_node'), 'models', 'placing_model.npz')
-        if os.path.exists(path):
-            return path
-    except Exception:  # not installed: fall back to the source tree
-        pass
-    return os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), 'models',
-                        'placing_model.npz')
 
 
 @dataclass(frozen=True)

@@ -8,6 +8,7 @@ A :class:`PlacementModel` holds the learned weights in raw feature units and
 is saved as ``.npz`` (``np.load(..., allow_pickle=False)``).
 """
 
+import os
 from dataclasses import dataclass
 
 import numpy as np
@@ -18,6 +19,19 @@ from placing_node.clouds import PlacingInputError, check_cloud
 from placing_node.features import FeatureSettings, placement_features
 from placing_node.svm import vote
 from placing_node.views import voxel_downsample
+
+
+def shipped_model_path():
+    """The model installed with the package (share/placing_node/models), or the source tree's."""
+    try:
+        from ament_index_python.packages import get_package_share_directory
+        path = os.path.join(get_package_share_directory('placing_node'), 'models', 'placing_model.npz')
+        if os.path.exists(path):
+            return path
+    except Exception:  # not installed: fall back to the source tree
+        pass
+    return os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), 'models',
+                        'placing_model.npz')
 
 
 class PlacementModel:

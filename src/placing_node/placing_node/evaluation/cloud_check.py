@@ -43,10 +43,8 @@ from placing_node.dataset import perceive
 from placing_node.evaluation.robot import TABLE_7_3_TASKS
 from placing_node.labeller import LabelSettings, StabilityLabeller
 from placing_node.preferences import preferred
-from placing_node.ranking import PlacementModel, RankSettings, rank_and_screen
+from placing_node.ranking import PlacementModel, RankSettings, rank_and_screen, shipped_model_path
 
-SHIPPED_MODEL = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))),
-                             'models', 'placing_model.npz')
 
 
 def run_pair(object_name, area_name, n, rng, variants):
@@ -141,7 +139,8 @@ def main(argv=None):
                              '(the default), cubes = parts / cubes, hull_cubes = hull / cubes')
     parser.add_argument('--requests', type=int, default=10,
                         help='time this many requests with check_stability (Table 7.3 tasks; 0: none)')
-    parser.add_argument('--model', default=SHIPPED_MODEL, help='placing model (.npz) of the timed requests')
+    parser.add_argument('--model', default=shipped_model_path(),
+                        help='placing model (.npz) of the timed requests; default: the shipped model')
     parser.add_argument('--vote', action='store_true',
                         help="rank the timed requests by the vote of all tasks (the node's known_pair_model false)")
     parser.add_argument('--out', default='out/placing/cloud_check.json')
