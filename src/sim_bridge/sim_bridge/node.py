@@ -82,6 +82,9 @@ _PARAMETERS = {
 #: Latched: a late subscriber gets the last ground truth.
 LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
+#: Largest object cloud check_placement_stability accepts, points (a whole Kinect frame
+#: is 307,200).
+MAX_CLOUD_POINTS = 310_000
 # What a bad request can raise; anything else is a bug and propagates.
 _BAD_INPUT = (SceneError, ValueError, KeyError, OSError)
 
@@ -273,10 +276,11 @@ class SimBridgeNode(Node):
     def _on_check_stability(self, request, response):
         p, q = request.pose.position, request.pose.orientation
         position, quaternion = (p.x, p.y, p.z), (q.x, q.y, q.z, q.w)
+        # 0 asks for the default; anything else (negative, NaN, too long) is checked
         kwargs = {}
-        if request.duration_s > 0:
+        if request.duration_s != 0:
             kwargs['duration_s'] = float(request.duration_s)
-        if request.max_displacement_m > 0:
+        if request.max_displacement_m != 0:
             kwargs['max_displacement_m'] = float(request.max_displacement_m)
 
         def check():
@@ -286,7 +290,8 @@ class SimBridgeNode(Node):
             else:
                 if not request.object.cloud.fields:
                     raise ValueError('set object_id or give the object as a cloud')
-                points = cloud_to_arrays(request.object.cloud).points.reshape(-1, 3)
+                points = cloud_to_arrays(request.object.cloud,
+                                         max_points=MAX_CLOUD_POINTS).points.reshape(-1, 3)
                 result = self._sim.check_stability(position, quaternion, points=points, **kwargs)
             response.stable = result.stable
             response.displacement_m = result.displacement_m

@@ -72,6 +72,9 @@ PART_LABELS = CORNELL_PART_LABELS + tuple(
 
 PART_SHAPES = ('box', 'cylinder')
 
+#: Largest scene file read, bytes (generated scenes are 10-40 kB).
+MAX_SCENE_FILE_BYTES = 16 * 1024 * 1024
+
 #: An object rests on its support when its bottom is this close to the support's top, metres.
 SUPPORT_TOLERANCE_M = 0.01
 #: Parts of different items may touch; they interpenetrate beyond this depth, metres.
@@ -418,6 +421,28 @@ def scene_to_json(scene: Scene) -> str:
     return json.dumps(scene_to_dict(scene), indent=1, allow_nan=False)
 
 
+def parse_json(text: str, what: str):
+    """Parse JSON text; malformed or absurdly nested text raises SceneError naming ``what``.
+
+    Raises
+    ------
+    TypeError
+        When ``text`` is not a str.
+    SceneError
+        On malformed JSON (with line and column) or nesting deeper than Python's recursion
+        limit (a scene is a few levels deep).
+    """
+    if not isinstance(text, str):
+        raise TypeError(f'text: expected str, got {type(text).__name__}')
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise SceneError(f'{what}: malformed JSON at line {exc.lineno} column {exc.colno}: '
+                         f'{exc.msg}') from None
+    except RecursionError:
+        raise SceneError(f'{what}: JSON nested deeper than any scene file is') from None
+
+
 def scene_from_json(text: str, validate: bool = True) -> Scene:
     """Parse JSON text into a scene, then (by default) :func:`validate_scene` it.
 
@@ -427,14 +452,7 @@ def scene_from_json(text: str, validate: bool = True) -> Scene:
         On malformed JSON (with line and column) or any error of :func:`scene_from_dict`
         or :func:`validate_scene`.
     """
-    if not isinstance(text, str):
-        raise TypeError(f'text: expected str, got {type(text).__name__}')
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise SceneError(f'scene: malformed JSON at line {exc.lineno} column {exc.colno}: '
-                         f'{exc.msg}') from None
-    scene = scene_from_dict(data)
+    scene = scene_from_dict(parse_json(text, 'scene'))
     if validate:
         validate_scene(scene)
     return scene
@@ -453,12 +471,23 @@ def load_scene(path, validate: bool = True) -> Scene:
     Raises
     ------
     SceneError
-        As :func:`scene_from_json`, with the file name in front.
+        As :func:`scene_from_json`, with the file name in front; also for a path that is
+        not a regular file (a directory, ``/dev/zero``), a file over
+        :data:`MAX_SCENE_FILE_BYTES` or one that is not UTF-8 text.
     FileNotFoundError
         When the file does not exist.
     """
     path = Path(path)
-    text = path.read_text(encoding='utf-8')
+    if path.exists() and not path.is_file():
+        raise SceneError(f'{path}: not a regular file')
+    size = path.stat().st_size
+    if size > MAX_SCENE_FILE_BYTES:
+        raise SceneError(f'{path}: {size} bytes, more than the {MAX_SCENE_FILE_BYTES} '
+                         f'accepted for a scene file')
+    try:
+        text = path.read_text(encoding='utf-8')
+    except UnicodeDecodeError as exc:
+        raise SceneError(f'{path}: not UTF-8 text ({exc.reason} at byte {exc.start})') from None
     try:
         return scene_from_json(text, validate=validate)
     except SceneError as exc:

@@ -11,7 +11,6 @@ frames keeps going while another serves a request; only the swap is locked.
 """
 from __future__ import annotations
 
-import json
 import threading
 from typing import NamedTuple
 
@@ -20,7 +19,7 @@ import numpy as np
 from sim_bridge.kinect import KinectFrame, SimulatedKinect, look_at
 from sim_bridge.room_generator import generate_room
 from sim_bridge.scene_format import (Scene, SceneError, item_from_dict, load_scene,
-                                     scene_from_json, scene_to_json)
+                                     parse_json, scene_from_json, scene_to_json)
 from sim_bridge.stability import (DEFAULT_DURATION_S, DEFAULT_MAX_DISPLACEMENT_M,
                                   StabilityResult, check_stability)
 from sim_bridge.tabletop_world import TabletopWorld
@@ -221,9 +220,14 @@ class Simulator:
         Raises
         ------
         CameraPoseError
-            Outside the room, below the floor, above the ceiling or inside furniture, or a
-            degenerate direction.
+            Outside the room, below the floor, above the ceiling or inside furniture, a
+            point that is not finite, or a degenerate direction.
         """
+        for name, point in (('eye', eye), ('target', target)):
+            point = np.asarray(point, dtype=float)
+            if point.shape != (3,) or not np.isfinite(point).all():
+                raise CameraPoseError(f'{name}: expected [x, y, z] finite metres, got '
+                                      f'{point.tolist()}')
         try:
             pose = look_at(np.asarray(eye, dtype=float), np.asarray(target, dtype=float))
         except ValueError as exc:
@@ -252,12 +256,7 @@ class Simulator:
         if self.scene is None:
             raise SceneError('add_object: the tabletop demo has no scene; load or generate '
                              'a scene first')
-        try:
-            data = json.loads(item_json)
-        except json.JSONDecodeError as exc:
-            raise SceneError(f'item: malformed JSON at line {exc.lineno} column {exc.colno}: '
-                             f'{exc.msg}') from None
-        item = item_from_dict(data, 'object')
+        item = item_from_dict(parse_json(item_json, 'item'), 'object')
         with self._lock:
             self._world.add_object(item)
             self._scene_json = scene_to_json(self._world.scene)

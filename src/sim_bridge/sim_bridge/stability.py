@@ -17,7 +17,9 @@ from typing import NamedTuple
 
 import numpy as np
 import pybullet as pb
+from scipy.spatial import ConvexHull
 
+from sim_bridge.geometry import points_in_polygon
 from sim_bridge.scene_format import Item, Scene
 from sim_bridge.world import SceneWorld
 
@@ -31,6 +33,9 @@ DEFAULT_MAX_ROTATION_RAD = math.radians(30.0)
 #: the scene is static).
 _DENSITY_KG_M3 = 400.0
 _STEP_S = 1.0 / 240.0
+#: Longest simulated time a request may ask for, seconds (a drop settles in well under 1 s;
+#: 10 s are 2,400 steps, about a second of work).
+MAX_DURATION_S = 10.0
 
 
 class StabilityResult(NamedTuple):
@@ -65,6 +70,17 @@ def _check_pose(position, quaternion):
     if norm < 1e-6:
         raise ValueError('quaternion: the zero quaternion is not a rotation')
     return position, quaternion / norm
+
+
+def _check_in_room(scene: Scene, position):
+    """Refuse a release position outside the room: the object would fall without end."""
+    room = scene.room
+    where = f'({position[0]:.2f}, {position[1]:.2f}, {position[2]:.2f}) m'
+    if not points_in_polygon(position[None, :2], np.asarray(room.outline))[0]:
+        raise ValueError(f'position: {where} is outside the room outline of {scene.scene_id}')
+    if not -0.05 <= position[2] <= room.height:
+        raise ValueError(f'position: {where} is not between floor and ceiling '
+                         f'(0-{room.height} m) of {scene.scene_id}')
 
 
 def _item_body(client, item: Item, position, quaternion):
@@ -103,6 +119,9 @@ def _cloud_body(client, points, position, quaternion):
     extent = np.ptp(pts, axis=0)
     if (extent < 1e-3).sum() > 1:
         raise ValueError(f'points: the cloud is degenerate (extent {extent.round(4).tolist()} m)')
+    # PyBullet builds the hull itself but fails on more than about 131,000 vertices: hand it
+    # the hull's own vertices (QJ joggles a flat cloud into a thin solid instead of failing)
+    pts = pts[ConvexHull(pts, qhull_options='QJ').vertices]
     col = pb.createCollisionShape(pb.GEOM_MESH, vertices=pts.tolist(), physicsClientId=client)
     mass = max(0.02, _DENSITY_KG_M3 * float(np.prod(np.maximum(extent, 0.005))) * 0.5)
     return pb.createMultiBody(baseMass=mass, baseCollisionShapeIndex=col,
@@ -128,6 +147,7 @@ def check_stability(scene: Scene, position, quaternion, object_id=None, points=N
     points : (n, 3) float, metres, optional
         A cloud of the object in its own frame; its convex hull is dropped.
     duration_s : float, seconds
+        At most :data:`MAX_DURATION_S`.
     max_displacement_m : float, metres
     max_rotation_rad : float, radians
 
@@ -138,8 +158,9 @@ def check_stability(scene: Scene, position, quaternion, object_id=None, points=N
     Raises
     ------
     ValueError
-        On a bad pose, both or neither object given, a degenerate cloud or non-positive
-        thresholds.
+        On a bad pose or one outside the room, both or neither object given, a degenerate
+        cloud, thresholds that are not finite and positive, or ``duration_s`` above
+        :data:`MAX_DURATION_S`.
     KeyError
         When ``object_id`` is not an object of the scene.
     """
@@ -148,8 +169,12 @@ def check_stability(scene: Scene, position, quaternion, object_id=None, points=N
         raise ValueError('object_id, points: give exactly one of them')
     for name, value in (('duration_s', duration_s), ('max_displacement_m', max_displacement_m),
                         ('max_rotation_rad', max_rotation_rad)):
-        if not value > 0:
-            raise ValueError(f'{name}: expected > 0, got {value}')
+        if not (value > 0 and math.isfinite(value)):
+            raise ValueError(f'{name}: expected a finite value > 0, got {value}')
+    if duration_s > MAX_DURATION_S:
+        raise ValueError(f'duration_s: expected at most {MAX_DURATION_S} s of simulated time, '
+                         f'got {duration_s}')
+    _check_in_room(scene, position)
     item = None
     if object_id is not None:
         item = next((o for o in scene.objects if o.id == object_id), None)

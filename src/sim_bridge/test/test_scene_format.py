@@ -107,6 +107,32 @@ def test_malformed_json_reports_position(tmp_path):
         load_scene(path)
 
 
+def test_deeply_nested_json_is_a_scene_error():
+    # RecursionError escaped json.loads and took the node down
+    with pytest.raises(SceneError, match='nested deeper'):
+        scene_from_json('[' * 100_000 + ']' * 100_000)
+
+
+@pytest.mark.parametrize('name, content, message', [
+    ('dir', None, 'not a regular file'),
+    ('latin1.json', b'{"scene_id": "caf\xe9"}', 'not UTF-8 text'),
+])
+def test_unreadable_scene_files_are_scene_errors(tmp_path, name, content, message):
+    path = tmp_path / name
+    if content is None:
+        path.mkdir()
+    else:
+        path.write_bytes(content)
+    with pytest.raises(SceneError, match=message):
+        load_scene(path)
+
+
+def test_device_files_are_not_read():
+    # /dev/zero would have been read until memory ran out
+    with pytest.raises(SceneError, match='not a regular file'):
+        load_scene('/dev/zero')
+
+
 def test_scene_from_json_wants_text():
     with pytest.raises(TypeError, match='text: expected str'):
         scene_from_json(b'{}')

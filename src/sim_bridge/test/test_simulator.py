@@ -68,6 +68,11 @@ def test_bad_edits_leave_the_world_unchanged(sim, tmp_path):
         sim.move_camera((50.0, 0.0, 1.5), (0.0, 0.0, 0.0))
     with pytest.raises(CameraPoseError, match='coincide'):
         sim.move_camera((1.0, 1.0, 1.0), (1.0, 1.0, 1.0))
+    # NaN was refused as 'camera_to_world: expected a finite (4, 4) transform, got shape (4, 4)'
+    with pytest.raises(CameraPoseError, match=r'eye: expected \[x, y, z\] finite metres'):
+        sim.move_camera((np.nan, 1.0, 1.0), (1.0, 2.0, 1.0))
+    with pytest.raises(SceneError, match='item: JSON nested deeper'):
+        sim.add_object('[' * 100_000)
     assert sim.scene_json == before
 
 

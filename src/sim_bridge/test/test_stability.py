@@ -59,6 +59,10 @@ def test_a_cloud_is_dropped_as_its_convex_hull():
     (dict(points=np.zeros((3, 3))), ValueError, 'at least 4'),
     (dict(points=np.zeros((10, 3))), ValueError, 'degenerate'),
     (dict(object_id='book_0', duration_s=0.0), ValueError, 'duration_s'),
+    # inf raised OverflowError out of the service; 1e30 s would have stepped for ever
+    (dict(object_id='book_0', duration_s=math.inf), ValueError, 'duration_s'),
+    (dict(object_id='book_0', duration_s=1e30), ValueError, 'at most 10.0 s'),
+    (dict(object_id='book_0', max_displacement_m=math.nan), ValueError, 'max_displacement_m'),
 ])
 def test_bad_requests(kwargs, error, message):
     with pytest.raises(error, match=message):
@@ -67,9 +71,29 @@ def test_bad_requests(kwargs, error, message):
 
 @pytest.mark.parametrize('position, quaternion, message', [
     ((1.0, 2.0), UPRIGHT, 'position'),
+    # released outside the room it fell for the whole duration and was called 'unstable'
+    ((1e6, 1.5, 0.8), UPRIGHT, 'outside the room outline'),
+    ((2.0, 1.5, 5.0), UPRIGHT, 'between floor and ceiling'),
     ((1.0, 2.0, np.nan), UPRIGHT, 'position'),
     ((1.0, 2.0, 1.0), (0.0, 0.0, 0.0, 0.0), 'zero quaternion'),
 ])
 def test_bad_poses(position, quaternion, message):
     with pytest.raises(ValueError, match=message):
         check_stability(_scene(), position, quaternion, object_id='book_0')
+
+
+def test_a_cloud_larger_than_pybullet_takes_is_dropped_by_its_hull():
+    # 200,000 points made createCollisionShape fail with pybullet.error, which took the
+    # node down; the hull's vertices are enough
+    rng = np.random.default_rng(0)
+    box = rng.uniform((-0.1, -0.05, 0.0), (0.1, 0.05, 0.08), size=(200_000, 3))
+    result = check_stability(_scene(), (2.0, 1.7, 0.742), UPRIGHT, points=box, duration_s=0.5)
+    assert result.stable
+
+
+def test_a_flat_cloud_is_dropped():
+    rng = np.random.default_rng(1)
+    sheet = np.column_stack([rng.uniform(-0.1, 0.1, 500), rng.uniform(-0.05, 0.05, 500),
+                             np.zeros(500)])
+    assert check_stability(_scene(), (2.0, 1.7, 0.742), UPRIGHT, points=sheet,
+                           duration_s=0.5).stable
