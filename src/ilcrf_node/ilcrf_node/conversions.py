@@ -14,8 +14,10 @@ from scene_interfaces.msg import HumanPose, ObjectPlacement, PlacementHeatmap
 from std_msgs.msg import ColorRGBA
 from visualization_msgs.msg import Marker, MarkerArray
 
+from .errors import ArrangementError
 from .poses import KIND_NAMES
 from .scene_adapter import ARRANGEMENT_CATEGORIES, scene_dict_to_room, segments_to_room
+from .scene_data import CORNELL_LABELS, SEAT_LABELS, SUPPORT_LABELS
 from .skeleton import BONES
 
 
@@ -33,6 +35,36 @@ def quaternion_to_matrix(q):
                      [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
 
 
+#: Largest floor extent of a requested room, metres: the candidate grids grow with the
+#: floor area (a 100 km room asked for 189 TiB); the thesis's rooms are under 10 m.
+MAX_ROOM_SIZE_M = 30.0
+#: Most object instances one request may place (each costs a Gibbs row per sweep; 1000
+#: took 9 s with 6 sweeps, and 10^6 asked for 39 GiB).
+MAX_INSTANCES = 200
+#: Most labelled segments of a scene.
+MAX_SEGMENTS = 5000
+#: Labels a scene segment may carry: the Cornell part classes of Sec. 5.1, the support
+#: and seat names of :mod:`ilcrf_node.scene_data` and the object categories.
+SEGMENT_LABELS = CORNELL_LABELS | SUPPORT_LABELS | SEAT_LABELS | frozenset(ARRANGEMENT_CATEGORIES)
+
+
+def _check_room_size(room):
+    size = np.ptp(room.extent, axis=0)
+    if size.max() > MAX_ROOM_SIZE_M:
+        raise ArrangementError(f'scene: the room is {size[0]:.1f} x {size[1]:.1f} m, more than '
+                               f'the {MAX_ROOM_SIZE_M:.0f} m across accepted (metres expected)')
+    return room
+
+
+def _rotation(q, where):
+    """Rotation matrix of a Quaternion, or a ValueError when it is not finite or is zero."""
+    v = np.array([q.x, q.y, q.z, q.w], dtype=np.float64)
+    if not np.isfinite(v).all() or np.linalg.norm(v) < 1e-6:
+        raise ValueError(f'{where}: expected a finite non-zero quaternion (x, y, z, w), got '
+                         f'{v.tolist()}')
+    return quaternion_to_matrix(q)
+
+
 def request_to_scene(request):
     """The room and the objects already in it, from an ArrangeObjects request.
 
@@ -44,7 +76,11 @@ def request_to_scene(request):
     Raises
     ------
     ValueError
-        When neither or both scene inputs are set, or the scene cannot be read.
+        When neither or both scene inputs are set, or the scene cannot be read: malformed
+        JSON, a missing or malformed field, segment ids that repeat or are missing, labels
+        outside :data:`SEGMENT_LABELS`, bounding boxes with NaN or a zero quaternion, more
+        than :data:`MAX_SEGMENTS` labels or a room over :data:`MAX_ROOM_SIZE_M` across
+        (:class:`ArrangementError`).
     """
     has_json = bool(request.scene_json.strip())
     has_segments = len(request.scene_segments.segments) > 0 or len(request.scene_labels.labels) > 0
@@ -57,10 +93,26 @@ def request_to_scene(request):
         except json.JSONDecodeError as exc:
             raise ValueError(f'scene_json: malformed JSON at line {exc.lineno} column '
                              f'{exc.colno}: {exc.msg}') from None
-        return scene_dict_to_room(data)
-    by_id = {s.id: s for s in request.scene_segments.segments}
+        except RecursionError:
+            raise ValueError('scene_json: JSON nested deeper than any scene is') from None
+        room, existing = scene_dict_to_room(data)
+        return _check_room_size(room), existing
+    segments, scene_labels = request.scene_segments.segments, request.scene_labels.labels
+    if len(scene_labels) > MAX_SEGMENTS:
+        raise ArrangementError(f'scene_labels: {len(scene_labels)} labels, more than the '
+                               f'{MAX_SEGMENTS} accepted')
+    by_id = {s.id: s for s in segments}
+    if len(by_id) != len(segments):
+        raise ValueError('scene_segments: segment ids repeat (each id must be unique)')
+    labelled = [lab.segment_id for lab in scene_labels]
+    if len(set(labelled)) != len(labelled):
+        raise ValueError('scene_labels: a segment is labelled more than once')
+    unknown = sorted({lab.label for lab in scene_labels} - SEGMENT_LABELS)
+    if unknown:
+        raise ValueError(f'scene_labels: unknown label(s) {unknown[:10]}; known labels are '
+                         f'{sorted(SEGMENT_LABELS)}')
     labels, centers, sizes, rotations = [], [], [], []
-    for lab in request.scene_labels.labels:
+    for lab in scene_labels:
         seg = by_id.get(lab.segment_id)
         if seg is None:
             raise ValueError(f'scene_labels: segment {lab.segment_id} is not in scene_segments')
@@ -68,19 +120,33 @@ def request_to_scene(request):
         labels.append(lab.label)
         centers.append([p.x, p.y, p.z])
         sizes.append([seg.bbox_size.x, seg.bbox_size.y, seg.bbox_size.z])
-        rotations.append(quaternion_to_matrix(seg.bbox_pose.orientation))
-    return segments_to_room(labels, np.reshape(centers, (-1, 3)), np.reshape(sizes, (-1, 3)),
-                            np.reshape(rotations, (-1, 3, 3)))
+        rotations.append(_rotation(seg.bbox_pose.orientation,
+                                   f'scene_segments: segment {seg.id} bbox_pose.orientation'))
+    room, existing = segments_to_room(labels, np.reshape(centers, (-1, 3)),
+                                      np.reshape(sizes, (-1, 3)),
+                                      np.reshape(rotations, (-1, 3, 3)))
+    return _check_room_size(room), existing
 
 
 def request_classes(request):
-    """Class of every instance to place, from ``object_classes`` and ``counts``."""
+    """Class of every instance to place, from ``object_classes`` and ``counts``.
+
+    Raises
+    ------
+    ValueError
+        When ``counts`` has another length than ``object_classes``, or
+        (:class:`ArrangementError`) more than :data:`MAX_INSTANCES` instances are asked for.
+    """
     classes = list(request.object_classes)
     counts = list(request.counts)
     if counts and len(counts) != len(classes):
         raise ValueError(f'counts: expected {len(classes)} entries (one per object class) or '
                          f'none, got {len(counts)}')
     counts = counts or [1] * len(classes)
+    total = sum(int(n) for n in counts)
+    if total > MAX_INSTANCES:
+        raise ArrangementError(f'counts: {total} object instances requested, more than the '
+                               f'{MAX_INSTANCES} one request may place')
     return [c for c, n in zip(classes, counts) for _ in range(int(n))]
 
 

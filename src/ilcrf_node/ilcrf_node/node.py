@@ -196,6 +196,9 @@ class IlcrfNode(Node):
                 model.burn_in = max(1, params.gibbs_sweeps // 4)
                 room, existing = request_to_scene(request)
                 classes = request_classes(request)
+                if request.seed < 0:
+                    raise ArrangementError(f'seed: expected >= 0 (0: the node parameter seed), '
+                                           f'got {request.seed}')
                 result = model.arrange(room, classes, existing=existing,
                                        random_state=int(request.seed) or params.seed,
                                        callback=callback)

@@ -28,17 +28,43 @@ ARRANGEMENT_CATEGORIES = (
     'shoe', 'remote_control', 'phone')
 
 
-def _item_boxes(item):
-    yaw = float(item['yaw'])
+def _field(data, key, where):
+    """``data[key]``, or a ValueError naming the missing field and where it is missing."""
+    if not isinstance(data, dict):
+        raise ValueError(f'{where}: expected an object, got {type(data).__name__}')
+    if key not in data:
+        raise ValueError(f'{where}: missing field {key!r}')
+    return data[key]
+
+
+def _numbers(value, shape, where, units='metres'):
+    """A float64 array of ``shape`` (None: any length) from a scene field, or a ValueError."""
+    try:
+        arr = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        arr = None
+    if arr is None or (shape is not None and arr.shape != shape):
+        raise ValueError(f'{where}: expected {"a number" if shape == () else "numbers"} of shape '
+                         f'{shape} ({units}), got {value!r:.80}')
+    return arr
+
+
+def _item_boxes(item, where):
+    yaw = float(_numbers(_field(item, 'yaw', where), (), f'{where}.yaw', 'radians'))
     c, s = np.cos(yaw), np.sin(yaw)
-    pos = np.asarray(item['position'], dtype=np.float64)
+    pos = _numbers(_field(item, 'position', where), (3,), f'{where}.position')
     labels, centers, sizes = [], [], []
-    for part in item['parts']:
-        off = np.asarray(part['offset'], dtype=np.float64)
+    parts = _field(item, 'parts', where)
+    if not isinstance(parts, list):
+        raise ValueError(f'{where}.parts: expected a list, got {type(parts).__name__}')
+    for k, part in enumerate(parts):
+        off = _numbers(_field(part, 'offset', f'{where}.parts[{k}]'), (3,),
+                       f'{where}.parts[{k}].offset')
         centers.append([pos[0] + c * off[0] - s * off[1], pos[1] + s * off[0] + c * off[1],
                         pos[2] + off[2]])
-        sizes.append(part['size'])
-        labels.append(part['label'])
+        sizes.append(_numbers(_field(part, 'size', f'{where}.parts[{k}]'), (3,),
+                              f'{where}.parts[{k}].size'))
+        labels.append(str(_field(part, 'label', f'{where}.parts[{k}]')))
     return labels, centers, sizes, [yaw] * len(labels)
 
 
@@ -56,24 +82,44 @@ def scene_dict_to_room(data, categories=ARRANGEMENT_CATEGORIES):
     -------
     room : Room
     arrangement : Arrangement
+
+    Raises
+    ------
+    ValueError
+        Naming the missing or malformed field (``furniture[2].position``, ``room.outline``)
+        or, from :class:`Room`, what is wrong with the room.
     """
     if not isinstance(data, dict) or data.get('format') != SCENE_FORMAT_NAME:
         raise ValueError(f'data: expected a {SCENE_FORMAT_NAME!r} scene dict')
     labels, centers, sizes, yaws = [], [], [], []
-    for item in data['furniture']:
-        for acc, new in zip((labels, centers, sizes, yaws), _item_boxes(item)):
+    furniture, objects = _field(data, 'furniture', 'scene'), _field(data, 'objects', 'scene')
+    for name, items in (('furniture', furniture), ('objects', objects)):
+        if not isinstance(items, list):
+            raise ValueError(f'scene.{name}: expected a list, got {type(items).__name__}')
+    for k, item in enumerate(furniture):
+        for acc, new in zip((labels, centers, sizes, yaws), _item_boxes(item, f'furniture[{k}]')):
             acc.extend(new)
-    outline = np.asarray(data['room']['outline'], dtype=np.float64)
+    room_data = _field(data, 'room', 'scene')
+    outline = _numbers(_field(room_data, 'outline', 'room'), None, 'room.outline')
+    if outline.ndim != 2 or outline.shape[1] != 2 or len(outline) < 3:
+        raise ValueError(f'room.outline: expected at least 3 [x, y] corners (metres), got '
+                         f'shape {outline.shape}')
     extent = np.stack([outline.min(axis=0), outline.max(axis=0)])
-    name = f"{data['room']['type']}_seed{data.get('layout_seed', 0)}"
-    room = Room(name, data['room']['type'], extent,
+    room_type = str(_field(room_data, 'type', 'room'))
+    name = f"{room_type}_seed{data.get('layout_seed', 0)}"
+    room = Room(name, room_type, extent,
                 SceneParts(labels, np.reshape(centers, (-1, 3)), np.reshape(sizes, (-1, 3)),
                            np.asarray(yaws, dtype=np.float64)),
-                height=float(data['room']['height']), outline=outline)
-    objs = [o for o in data['objects'] if o['category'] in categories]
-    arrangement = Arrangement([o['category'] for o in objs],
-                              np.reshape([o['position'] for o in objs], (-1, 3)),
-                              np.array([o['yaw'] for o in objs], dtype=np.float64))
+                height=float(_numbers(_field(room_data, 'height', 'room'), (), 'room.height')),
+                outline=outline)
+    objs = [(k, o) for k, o in enumerate(objects)
+            if _field(o, 'category', f'objects[{k}]') in categories]
+    arrangement = Arrangement(
+        [o['category'] for _, o in objs],
+        np.reshape([_numbers(_field(o, 'position', f'objects[{k}]'), (3,),
+                             f'objects[{k}].position') for k, o in objs], (-1, 3)),
+        np.array([_numbers(_field(o, 'yaw', f'objects[{k}]'), (), f'objects[{k}].yaw',
+                           'radians') for k, o in objs], dtype=np.float64))
     return room, arrangement
 
 

@@ -30,6 +30,13 @@ SUPPORT_LABELS = frozenset({'floor', 'tableTop', 'shelfRack', 'sofaBase', 'chair
 #: Part labels a sitting pose can sit on.
 SEAT_LABELS = frozenset({'chairBase', 'sofaBase', 'bed', 'chairSeat', 'sofaSeat', 'stool'})
 FLOOR_LABEL = 'floor'
+#: The object classes of the Cornell RGB-D scenes (Sec. 5.1), the vocabulary of labelled
+#: segments (sim_bridge's scene files use the same names).
+CORNELL_LABELS = frozenset({
+    'wall', 'floor', 'tableTop', 'tableLeg', 'tableDrawer', 'chairBackRest', 'chairBase',
+    'chairBack', 'sofaBase', 'sofaArm', 'sofaBackRest', 'bed', 'bedSide', 'quilt', 'pillow',
+    'shelfRack', 'monitor', 'keyboard', 'cpuTop', 'cpuFront', 'cpuSide', 'printerFront',
+    'printerSide', 'book', 'paper', 'laptop'})
 
 
 def _as_array(value, shape, name, units):

@@ -46,6 +46,54 @@ def test_request_needs_exactly_one_scene():
         conversions.request_to_scene(ArrangeObjects.Request(scene_json='{'))
 
 
+def _segments_request(label='tableTop', orientation=(0.0, 0.0, 0.0, 1.0), ids=(1,)):
+    from scene_interfaces.msg import LabeledScene, Segment, SegmentArray, SegmentLabel
+    segments = []
+    for k in ids:
+        seg = Segment(id=k)
+        seg.bbox_pose.position.x, seg.bbox_pose.position.y, seg.bbox_pose.position.z = 2.0, 2.0, 0.4
+        o = seg.bbox_pose.orientation
+        o.x, o.y, o.z, o.w = orientation
+        seg.bbox_size.x, seg.bbox_size.y, seg.bbox_size.z = 1.0, 0.6, 0.05
+        segments.append(seg)
+    return ArrangeObjects.Request(scene_segments=SegmentArray(segments=segments),
+                                  scene_labels=LabeledScene(labels=[SegmentLabel(segment_id=1,
+                                                                                 label=label)]),
+                                  object_classes=['monitor'])
+
+
+@pytest.mark.parametrize('request_, message', [
+    # each was accepted: an unknown label as an obstacle, a zero or NaN quaternion as the
+    # identity, a repeated id by its last segment
+    (_segments_request(label='spaceship'), r"unknown label\(s\) \['spaceship'\]"),
+    (_segments_request(orientation=(0.0, 0.0, 0.0, 0.0)), 'finite non-zero quaternion'),
+    (_segments_request(orientation=(0.0, 0.0, 0.0, math.nan)), 'finite non-zero quaternion'),
+    (_segments_request(ids=(1, 1)), 'segment ids repeat'),
+    # RecursionError, and a 100 km room (189 TiB of candidate grid) raised out of the callback
+    (ArrangeObjects.Request(scene_json='[' * 100_000), 'nested deeper'),
+])
+def test_bad_scenes_are_value_errors(request_, message):
+    with pytest.raises(ValueError, match=message):
+        conversions.request_to_scene(request_)
+
+
+def test_a_room_kilometres_across_is_refused():
+    import json
+    from ilcrf_node.errors import ArrangementError
+    from test_scene_adapter import _scene
+    data = _scene()
+    data['room']['outline'] = [[0, 0], [1e5, 0], [1e5, 1e5], [0, 1e5]]
+    with pytest.raises(ArrangementError, match='more than the 30 m across'):
+        conversions.request_to_scene(ArrangeObjects.Request(scene_json=json.dumps(data)))
+
+
+def test_absurd_counts_are_refused_before_expanding():
+    # 4e9 instances were expanded into a list of 4e9 strings
+    with pytest.raises(ValueError, match='4000000000 object instances'):
+        conversions.request_classes(ArrangeObjects.Request(object_classes=['book'],
+                                                           counts=[4_000_000_000]))
+
+
 def test_response_messages(result):
     model, room, res = result
     placements = conversions.placements_to_msgs(res, room)

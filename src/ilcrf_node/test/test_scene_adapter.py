@@ -78,3 +78,22 @@ def test_segments_to_room_splits_parts_and_objects():
     assert existing.positions[0, 2] == pytest.approx(0.75) and existing.yaws[0] == pytest.approx(yaw)
     with pytest.raises(ValueError, match='empty scene'):
         segments_to_room([], np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 3, 3)))
+
+
+@pytest.mark.parametrize('edit, message', [
+    (lambda d: d.pop('furniture'), "scene: missing field 'furniture'"),
+    (lambda d: d['furniture'][0].update(position='x'),
+     r'furniture\[0\].position: expected numbers of shape \(3,\)'),
+    (lambda d: d['furniture'][0]['parts'][0].pop('size'),
+     r"furniture\[0\].parts\[0\]: missing field 'size'"),
+    (lambda d: d['objects'][0].pop('position'), r"objects\[0\]: missing field 'position'"),
+    (lambda d: d['room'].update(outline=[]), 'room.outline: expected at least 3'),
+    (lambda d: d['room'].update(height='high'), 'room.height: expected a number'),
+])
+def test_malformed_scene_dicts_name_the_field(edit, message):
+    # these were answered with "'furniture'", "could not convert string to float: 'x'" or
+    # "zero-size array to reduction operation minimum which has no identity"
+    data = _scene()
+    edit(data)
+    with pytest.raises(ValueError, match=message):
+        scene_dict_to_room(data)
