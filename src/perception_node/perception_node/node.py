@@ -50,6 +50,10 @@ from .segment_conversion import segments_to_msg
 METHODS = {'region_growing': 'smoothness_region_growing',
            'plane_clustering': 'plane_removal_euclidean_clustering'}
 RG_PREFIX = 'region_growing.'
+#: Largest |x|, |y| or |z| of a finite point, metres: a range camera sees a few metres; a
+#: cloud of 1e30 m (or one in millimetres of a large hall) is no cloud in metres, and
+#: 1e20 m overflows the voxel keys of the segmenters.
+MAX_COORDINATE_M = 1e4
 
 _PARAMETERS = {
     # name: (default, description)
@@ -215,7 +219,8 @@ class PerceptionNode(Node):
         return np.asarray(self.config.sensor_position, dtype=np.float64)
 
     def segment(self, msg: PointCloud2):
-        """Segment one cloud (raises PointCloudFormatError / ValueError on bad input).
+        """Segment one cloud (raises PointCloudFormatError / ValueError on bad input:
+        a malformed cloud, no finite point, or a coordinate over MAX_COORDINATE_M).
 
         Returns
         -------
@@ -227,8 +232,13 @@ class PerceptionNode(Node):
         if not arrays.organised:
             points = points.reshape(-1, 3)
             rgb = None if rgb is None else rgb.reshape(-1, 3)
-        if not np.isfinite(points).all(axis=-1).any():
+        finite = np.isfinite(points).all(axis=-1)
+        if not finite.any():
             raise ValueError('points: the cloud has no finite point')
+        reach = float(np.abs(points[finite]).max())
+        if reach > MAX_COORDINATE_M:
+            raise ValueError(f'points: a coordinate of {reach:.3g} m, beyond the '
+                             f'{MAX_COORDINATE_M:.0f} m accepted (x, y, z are metres)')
         shape = arrays.points.shape[:2]
         if config.method == 'plane_clustering':
             result = segment_planes_and_clusters(points, config.segmentation)

@@ -47,13 +47,26 @@ class CloudArrays(NamedTuple):
         return self.points.shape[0] > 1
 
 
+#: Datatypes read: coordinates are floats; a PCL colour is one 4-byte word.
+_COORDINATE_TYPES = (PointField.FLOAT32, PointField.FLOAT64)
+_COLOUR_TYPES = (PointField.FLOAT32, PointField.UINT32, PointField.INT32)
+
+
 def _structured_dtype(msg: PointCloud2, names) -> np.dtype:
     fields = {f.name: f for f in msg.fields}
-    formats, offsets = [], []
+    formats, offsets, spans = [], [], []
     for name in names:
         field = fields[name]
         if field.datatype not in _DATATYPES:
             raise PointCloudFormatError(f'field {name!r}: unknown datatype {field.datatype}')
+        allowed = _COORDINATE_TYPES if name in 'xyz' else _COLOUR_TYPES
+        if field.datatype not in allowed:
+            raise PointCloudFormatError(
+                f'field {name!r}: datatype {field.datatype} ({_DATATYPES[field.datatype]}) is '
+                f'not read; expected one of {[str(_DATATYPES[t]) for t in allowed]}'
+                + (' metres' if name in 'xyz' else ' (packed 0x00RRGGBB)'))
+        if field.count != 1:
+            raise PointCloudFormatError(f'field {name!r}: count {field.count}, expected 1')
         dtype = _DATATYPES[field.datatype]
         if field.offset + dtype.itemsize > msg.point_step:
             raise PointCloudFormatError(
@@ -61,6 +74,11 @@ def _structured_dtype(msg: PointCloud2, names) -> np.dtype:
                 f'in point_step {msg.point_step}')
         formats.append(dtype)
         offsets.append(field.offset)
+        spans.append((field.offset, field.offset + dtype.itemsize, name))
+    spans.sort()
+    for (_, end, a), (start, _, b) in zip(spans, spans[1:]):
+        if start < end:
+            raise PointCloudFormatError(f'fields {a!r} and {b!r} overlap')
     return np.dtype({'names': list(names), 'formats': formats, 'offsets': offsets,
                      'itemsize': msg.point_step})
 
@@ -71,7 +89,7 @@ def cloud_to_arrays(msg: PointCloud2, max_points: Optional[int] = None) -> Cloud
     Parameters
     ----------
     msg : sensor_msgs.msg.PointCloud2
-        Little-endian cloud with float ``x``, ``y``, ``z`` fields.
+        Little-endian cloud with float ``x``, ``y``, ``z`` fields (metres).
     max_points : int, optional
         Refuse clouds with more points than this (bounded memory).
 
@@ -83,10 +101,16 @@ def cloud_to_arrays(msg: PointCloud2, max_points: Optional[int] = None) -> Cloud
     Raises
     ------
     PointCloudFormatError
-        Missing fields, a wrong point or row step, a buffer of the wrong
-        size, big-endian data or too many points.
+        Missing or repeated fields; x, y, z that are not float32/float64 or
+        an rgb that is not a 4-byte word; a count other than 1; fields that
+        overlap or lie outside ``point_step``; a wrong row step, a buffer of
+        the wrong size, big-endian data or too many points.
     """
-    names = {f.name for f in msg.fields}
+    all_names = [f.name for f in msg.fields]
+    names = set(all_names)
+    if len(names) != len(all_names):
+        repeated = sorted({n for n in all_names if all_names.count(n) > 1})
+        raise PointCloudFormatError(f'fields {repeated} appear more than once')
     missing = [n for n in ('x', 'y', 'z') if n not in names]
     if missing:
         raise PointCloudFormatError(f'cloud has no field(s) {missing}; fields are {sorted(names)}')

@@ -65,6 +65,9 @@ def test_segment_handles_a_cloud_without_segments_and_an_unorganised_cloud():
             assert out.method == 'smoothness_region_growing' and labels.shape == (50,)
             with pytest.raises(ValueError, match='no finite point'):
                 perception.segment(arrays_to_cloud(np.full((4, 5, 3), np.nan, np.float32)))
+            # 1e30 m was segmented into nothing, with an invalid cast in the voxel keys
+            with pytest.raises(ValueError, match='beyond the 10000 m accepted'):
+                perception.segment(arrays_to_cloud(few * np.float32(1e30)))
         finally:
             perception.destroy_node()
     finally:

@@ -129,3 +129,43 @@ def test_a_real_ten_million_point_cloud_is_refused_without_copying_it():
     msg.data = bytes(120_000_000)
     with pytest.raises(PointCloudFormatError, match='10000000 points, more than max_points=2000000'):
         cloud_to_arrays(msg, max_points=2_000_000)
+
+
+def _field(name, offset, datatype=PointField.FLOAT32, count=1):
+    return PointField(name=name, offset=offset, datatype=datatype, count=count)
+
+
+@pytest.mark.parametrize('fields, step, message', [
+    # each was read without a word: y over x, int8 "metres", a colour byte as 0x00RRGGBB,
+    # a field repeated (the last one won), a field of 0 or 3 elements read as one
+    ([_field('x', 0), _field('y', 0), _field('z', 4)], 12, "fields 'x' and 'y' overlap"),
+    ([_field('x', 0, PointField.INT8), _field('y', 1, PointField.INT8),
+      _field('z', 2, PointField.INT8)], 3, r"field 'x': datatype 1 \(int8\) is not read"),
+    ([_field('x', 0), _field('y', 4), _field('z', 8), _field('rgb', 12, PointField.UINT8)], 13,
+     r"field 'rgb': datatype 2 \(uint8\) is not read"),
+    ([_field('x', 0), _field('y', 4), _field('z', 8), _field('x', 0)], 12,
+     r"fields \['x'\] appear more than once"),
+    ([_field('x', 0, count=0), _field('y', 4), _field('z', 8)], 12, "count 0, expected 1"),
+    ([_field('x', 0, count=3), _field('y', 4), _field('z', 8)], 12, "count 3, expected 1"),
+])
+def test_fields_that_cannot_be_read_as_they_say_are_refused(fields, step, message):
+    msg = PointCloud2(height=1, width=4, point_step=step, row_step=4 * step, fields=fields)
+    msg.data = bytes(4 * step)
+    with pytest.raises(PointCloudFormatError, match=message):
+        cloud_to_arrays(msg)
+
+
+def test_float64_coordinates_and_uint32_colour_are_read():
+    step = 28
+    record = np.zeros(3, dtype=np.dtype({'names': ['x', 'y', 'z', 'rgb'],
+                                         'formats': ['<f8', '<f8', '<f8', '<u4'],
+                                         'offsets': [0, 8, 16, 24], 'itemsize': step}))
+    record['x'], record['y'], record['z'], record['rgb'] = [1.0, 2.0, 3.0], 0.5, -1.0, 0x00FF00
+    msg = PointCloud2(height=1, width=3, point_step=step, row_step=3 * step,
+                      fields=[_field('x', 0, PointField.FLOAT64), _field('y', 8, PointField.FLOAT64),
+                              _field('z', 16, PointField.FLOAT64),
+                              _field('rgb', 24, PointField.UINT32)])
+    msg.data = record.tobytes()
+    back = cloud_to_arrays(msg)
+    np.testing.assert_array_equal(back.points[0, :, 0], [1.0, 2.0, 3.0])
+    assert (back.rgb[..., 1] == 255).all() and (back.rgb[..., [0, 2]] == 0).all()
