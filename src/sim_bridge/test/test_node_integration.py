@@ -221,3 +221,92 @@ def test_publishing_continues_while_services_run(probe, node_process):
     assert max(gaps) < 3.0, f'publishing stalled for {max(gaps):.1f} s'
     rate = (len(times) - 1) / (times[-1] - times[0])
     print(f'sim_bridge published at {rate:.2f} Hz during and after two generate_scene calls')
+
+
+def test_bad_requests_are_answered_and_a_good_one_still_is(probe, node_process):
+    """Each bad request gets success=False with the reason; the next good one its answer."""
+    import numpy as np
+    from geometry_msgs.msg import Point, Pose
+    from scene_interfaces.msg import PlacingItem
+    from scene_interfaces.srv import AddObject, CheckPlacementStability, RemoveObject, SetCameraPose
+
+    from perception_node.pointcloud2 import arrays_to_cloud
+
+    node, _ = probe
+    ok = _call(node, GenerateScene, '/generate_scene',
+               GenerateScene.Request(room_type='office', seed=1, arrangement=0))
+    assert ok.success, ok.message
+    scene = json.loads(ok.scene_json)
+    supports = {o['support'] for o in scene['objects']}
+    leaf = next(o for o in scene['objects'] if o['id'] not in supports)
+
+    def pose(x, y, z, w=1.0):
+        p = Pose()
+        p.position.x, p.position.y, p.position.z = float(x), float(y), float(z)
+        p.orientation.z, p.orientation.w = math.sin(leaf['yaw'] / 2), math.cos(leaf['yaw'] / 2)
+        if w == 0.0:
+            p.orientation.z = p.orientation.w = 0.0
+        return p
+    rest = pose(*leaf['position'][:2], leaf['position'][2] + 0.002)
+    good = CheckPlacementStability.Request(object_id=leaf['id'], pose=rest, duration_s=0.3)
+    first = _call(node, CheckPlacementStability, '/check_placement_stability', good)
+    assert first.success and first.stable, first.message
+
+    nan = float('nan')
+    rng = np.random.default_rng(0)
+    box = rng.uniform((-0.05, -0.05, 0.0), (0.05, 0.05, 0.05), size=(200_000, 3))
+    far_item = dict(leaf, id='far_away', position=[1e4, 1e4, 0.0], support='floor')
+    nan_item = dict(leaf, id='nan_item', position=[nan, 0.0, 0.0])
+    centre = Point(x=leaf['position'][0], y=leaf['position'][1], z=1.5)
+    cases = [
+        (LoadScene, '/load_scene', LoadScene.Request(scene_json='[' * 100_000), 'nested deeper'),
+        (LoadScene, '/load_scene', LoadScene.Request(path='/dev/zero'), 'not a regular file'),
+        (LoadScene, '/load_scene', LoadScene.Request(path='/tmp'), 'not a regular file'),
+        (GenerateScene, '/generate_scene', GenerateScene.Request(room_type='garage'), 'room_type'),
+        (GenerateScene, '/generate_scene', GenerateScene.Request(room_type='office', seed=-1),
+         'seed'),
+        (AddObject, '/add_object', AddObject.Request(object_json='[' * 100_000), 'nested deeper'),
+        (AddObject, '/add_object', AddObject.Request(object_json=json.dumps(nan_item)),
+         'expected 3 finite numbers'),
+        (AddObject, '/add_object', AddObject.Request(object_json=json.dumps(far_item)),
+         'outside the room'),
+        (RemoveObject, '/remove_object', RemoveObject.Request(object_id='no_such_thing'),
+         "no object 'no_such_thing'"),
+        (SetCameraPose, '/set_camera_pose', SetCameraPose.Request(
+            eye=Point(x=nan, y=1.0, z=1.5), target=centre), 'eye: expected [x, y, z] finite'),
+        (SetCameraPose, '/set_camera_pose', SetCameraPose.Request(eye=centre, target=centre),
+         'coincide'),
+        (CheckPlacementStability, '/check_placement_stability', CheckPlacementStability.Request(
+            object_id=leaf['id'], pose=pose(nan, 0, 0)), 'position: expected (3,) finite'),
+        (CheckPlacementStability, '/check_placement_stability', CheckPlacementStability.Request(
+            object_id=leaf['id'], pose=pose(*leaf['position'], w=0.0)), 'zero quaternion'),
+        (CheckPlacementStability, '/check_placement_stability', CheckPlacementStability.Request(
+            object_id='no_such_thing', pose=rest), "no object 'no_such_thing'"),
+        (CheckPlacementStability, '/check_placement_stability', CheckPlacementStability.Request(
+            object=PlacingItem(cloud=arrays_to_cloud(np.zeros((0, 3), np.float32))), pose=rest),
+         'empty'),
+        (CheckPlacementStability, '/check_placement_stability', CheckPlacementStability.Request(
+            object=PlacingItem(cloud=arrays_to_cloud(np.full((9, 3), nan, np.float32))),
+            pose=rest), 'at least 4 finite'),
+        (CheckPlacementStability, '/check_placement_stability', CheckPlacementStability.Request(
+            object_id=leaf['id'], pose=rest, duration_s=float('inf')), 'duration_s'),
+        (CheckPlacementStability, '/check_placement_stability', CheckPlacementStability.Request(
+            object_id=leaf['id'], pose=rest, duration_s=1e30), 'at most 10.0 s'),
+        (CheckPlacementStability, '/check_placement_stability', CheckPlacementStability.Request(
+            object_id=leaf['id'], pose=rest, duration_s=-1.0), 'duration_s'),
+        (CheckPlacementStability, '/check_placement_stability', CheckPlacementStability.Request(
+            object_id=leaf['id'], pose=pose(1e4, 1e4, 1.0)), 'outside the room'),
+    ]
+    for srv, name, request, words in cases:
+        answer = _call(node, srv, name, request)
+        assert not answer.success and words in answer.message, (name, answer.message)
+        again = _call(node, CheckPlacementStability, '/check_placement_stability', good)
+        assert again.success and again.stable, (name, again.message)
+        assert again.final_pose == first.final_pose, name
+    # A 200,000-point object cloud (pybullet.error killed the node) is dropped as its hull.
+    big = _call(node, CheckPlacementStability, '/check_placement_stability',
+                CheckPlacementStability.Request(object=PlacingItem(cloud=arrays_to_cloud(
+                    box.astype(np.float32))), pose=pose(*leaf['position'][:2], 2.0),
+                    duration_s=0.3))
+    assert big.success, big.message
+    assert node_process.poll() is None, 'the node died'
