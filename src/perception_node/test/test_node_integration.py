@@ -135,13 +135,42 @@ def test_node_segments_publishes_markers_and_answers_bad_input(node_process):
         bad_step.data = bytes(32)
         huge = PointCloud2(height=1, width=10_000_000, point_step=12, row_step=120_000_000,
                            fields=xyz)
+
+        def fields(*specs, step=12, width=4):
+            cloud = PointCloud2(height=1, width=width, point_step=step, row_step=width * step,
+                                fields=[PointField(name=n, offset=o, datatype=t, count=c)
+                                        for n, o, t, c in specs])
+            cloud.data = bytes(width * step)
+            return cloud
+        f32, i8, u8 = PointField.FLOAT32, PointField.INT8, PointField.UINT8
+        short = fields(('x', 0, f32, 1), ('y', 4, f32, 1), ('z', 8, f32, 1))
+        short.data = bytes(47)
+        far = _cloud(pts * np.float32(1e30), rgb)
         cases = [(PointCloud2(), 'no field'), (nan, 'no finite point'), (no_z, 'no field'),
-                 (bad_step, 'does not fit'), (huge, 'more than max_points')]
+                 (bad_step, 'does not fit'), (huge, 'more than max_points'),
+                 (fields(('x', 0, f32, 1), ('y', 0, f32, 1), ('z', 4, f32, 1)), 'overlap'),
+                 (fields(('x', 0, i8, 1), ('y', 1, i8, 1), ('z', 2, i8, 1), step=3),
+                  "'x': datatype 1 (int8) is not read"),
+                 (fields(('x', 0, f32, 1), ('y', 4, f32, 1), ('z', 8, f32, 1), ('rgb', 12, u8, 1),
+                         step=13), "'rgb': datatype 2 (uint8) is not read"),
+                 (fields(('x', 0, f32, 1), ('y', 4, f32, 1), ('z', 8, f32, 1), ('x', 0, f32, 1)),
+                  'appear more than once'),
+                 (fields(('x', 0, f32, 3), ('y', 4, f32, 1), ('z', 8, f32, 1)), 'count 3'),
+                 (short, 'data has 47 bytes'), (far, 'beyond the 10000 m')]
+        first = call(good)
+        assert first.success and len(first.segments.segments) >= 3, first.message
         for cloud, expected in cases:
             response = call(cloud)
             assert not response.success and expected in response.message, response.message
-        response = call(good)
-        assert response.success and len(response.segments.segments) >= 3
+            # the node goes on: the good cloud still gets the same segments
+            response = call(good)
+            assert response.success, response.message
+            assert ([s.point_count for s in response.segments.segments]
+                    == [s.point_count for s in first.segments.segments])
+        # No frame id: segmented the same, the header kept as sent.
+        response = call(_cloud(pts, rgb, frame=''))
+        assert response.success and response.segments.header.frame_id == ''
+        assert len(response.segments.segments) == len(first.segments.segments)
         # An unorganised cloud (height 1, points in any order) is segmented
         # too; without an image its HOG columns are NaN.
         flat = pts.reshape(-1, 3)
