@@ -75,10 +75,63 @@ def test_arrange_objects_service_answers_and_refuses(node_process):
         assert ok.success, ok.message
         assert len(ok.placements) == 1 and ok.placements[0].object_class == 'monitor'
         assert len(ok.heatmaps) == 1 and ok.humans
-        bad = call(scene_json=json.dumps(_scene()), object_classes=['vase'])
-        assert not bad.success and 'vase' in bad.message
-        none = call(object_classes=['monitor'])
-        assert not none.success and 'scene' in none.message
+        from scene_interfaces.msg import LabeledScene, Segment, SegmentArray, SegmentLabel
+        scene = json.dumps(_scene())
+
+        def edited(edit):
+            data = _scene()
+            edit(data)
+            return json.dumps(data)
+
+        def segments(label='tableTop', w=1.0):
+            seg = Segment(id=1)
+            seg.bbox_pose.position.x, seg.bbox_pose.position.y = 2.0, 2.0
+            seg.bbox_pose.position.z, seg.bbox_pose.orientation.w = 0.4, w
+            seg.bbox_size.x, seg.bbox_size.y, seg.bbox_size.z = 1.0, 0.6, 0.05
+            return dict(scene_segments=SegmentArray(segments=[seg]), scene_labels=LabeledScene(
+                labels=[SegmentLabel(segment_id=1, label=label)]))
+        cases = [
+            (dict(scene_json=scene, object_classes=['vase']), "unknown object type(s) ['vase']"),
+            (dict(object_classes=['monitor']), 'exactly one of scene_json'),
+            (dict(scene_json=scene), 'nothing to place'),
+            (dict(scene_json=edited(lambda d: d.update(furniture=[])), object_classes=['monitor']),
+             'empty room'),
+            (dict(scene_json=edited(lambda d: d.pop('furniture')), object_classes=['monitor']),
+             "missing field 'furniture'"),
+            (dict(scene_json=edited(lambda d: d['furniture'][0].update(
+                position=[float('nan'), 3.4, 0.0])), object_classes=['monitor']), 'finite'),
+            (dict(scene_json=edited(lambda d: d['room'].update(
+                outline=[[0, 0], [1e5, 0], [1e5, 1e5], [0, 1e5]])), object_classes=['monitor']),
+             'more than the 30 m across'),
+            (dict(scene_json='[' * 100_000, object_classes=['monitor']), 'nested deeper'),
+            (dict(scene_json=scene, object_classes=['monitor'], counts=[4_000_000_000]),
+             '4000000000 object instances'),
+            (dict(scene_json=scene, object_classes=['monitor'] * 300), '300 object instances'),
+            (dict(scene_json=scene, object_classes=['monitor'], seed=-5), 'seed: expected >= 0'),
+            (dict(object_classes=['monitor'], **segments(label='spaceship')),
+             "unknown label(s) ['spaceship']"),
+            (dict(object_classes=['monitor'], **segments(w=0.0)), 'finite non-zero quaternion'),
+        ]
+        for request, words in cases:
+            bad = call(**request)
+            assert not bad.success and words in bad.message, bad.message
+            # the node goes on: the good request gets the same answer as the first time
+            again = call(scene_json=scene, object_classes=['monitor'], seed=1)
+            assert again.success, again.message
+            assert again.placements[0].pose == ok.placements[0].pose
+        on_segments = call(object_classes=['monitor'], **segments())
+        assert on_segments.success and on_segments.placements, on_segments.message
+
+        from scene_interfaces.srv import LabelScene
+        label_client = node.create_client(LabelScene, 'label_scene')
+        assert label_client.wait_for_service(timeout_sec=30)
+        future = label_client.call_async(LabelScene.Request())
+        deadline = time.monotonic() + 30
+        while not future.done() and time.monotonic() < deadline:
+            rclpy.spin_once(node, timeout_sec=0.1)
+        labelled = future.result()
+        assert not labelled.success and 'not implemented' in labelled.message
+        assert node_process.poll() is None, 'the node died'
         node.destroy_node()
     finally:
         rclpy.shutdown()
@@ -113,6 +166,14 @@ def test_arrange_objects_action_gives_feedback_every_sweep_and_cancels(node_proc
         sweeps = [f.feedback.sweep for f in feedback]
         total = feedback[-1].feedback.total_sweeps
         assert total == 12 and sweeps == list(range(1, total + 1))   # gibbs_sweeps:=12, no loss
+
+        # A bad goal is aborted with the reason.
+        from action_msgs.msg import GoalStatus
+        handle = spin_until(client.send_goal_async(ArrangeObjectsAction.Goal(
+            scene_json=json.dumps(_scene()), object_classes=['monitor'], counts=[1000])))
+        outcome = spin_until(handle.get_result_async())
+        assert outcome.status == GoalStatus.STATUS_ABORTED
+        assert not outcome.result.success and '1000 object instances' in outcome.result.message
 
         # A goal cancelled after its first feedback ends cancelled, between two sweeps.
         first = []
