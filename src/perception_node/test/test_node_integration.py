@@ -180,6 +180,14 @@ def test_node_segments_publishes_markers_and_answers_bad_input(node_process):
         assert response.segments.cloud_height == 1 and len(response.segments.segments) >= 2
         feats = np.array([s.features for s in response.segments.segments])
         assert np.all(np.isnan(feats[:, 20:51])) and np.all(np.isfinite(feats[:, :20]))
+        # The same bad clouds on the topic: dropped with a warning, the worker goes on.
+        for cloud, _ in cases:
+            pub.publish(cloud)
+            _wait(lambda: False, executor, 0.2)
+        arrays.clear()
+        assert publish_until(lambda: arrays, 60), 'no segments after the bad clouds'
+        assert len(arrays[-1].segments) == len(first.segments.segments)
+        assert 'dropped a cloud: ' in log.read_text()
         assert proc.poll() is None, 'the node died'
         node.destroy_node()
     finally:
