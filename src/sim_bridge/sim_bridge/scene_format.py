@@ -72,6 +72,9 @@ PART_LABELS = CORNELL_PART_LABELS + tuple(
 
 PART_SHAPES = ('box', 'cylinder')
 
+#: Most furniture and objects of a scene: the overlap check compares every pair of parts
+#: (500 objects took 78 s to check); generated rooms have 15-40.
+MAX_SCENE_ITEMS = 200
 #: Largest scene file read, bytes (generated scenes are 10-40 kB).
 MAX_SCENE_FILE_BYTES = 16 * 1024 * 1024
 
@@ -640,7 +643,7 @@ def find_overlaps(scene: Scene, tolerance: float = OVERLAP_TOLERANCE_M) -> list:
 def validate_scene(scene: Scene) -> Scene:
     """Check a scene's geometry and references; return it unchanged when it is valid.
 
-    Checks: format version; room type; outline (at least 4 vertices, axis-parallel edges,
+    Checks: format version; at most :data:`MAX_SCENE_ITEMS` items; room type; outline (at least 4 vertices, axis-parallel edges,
     counter-clockwise, simple); ceiling height; doors on existing walls and within them;
     unique ids; known classes and part labels; positive sizes; parts inside their item's
     bounding box; every part inside the room between floor and ceiling; every item resting
@@ -658,6 +661,10 @@ def validate_scene(scene: Scene) -> Scene:
         raise TypeError(f'scene: expected sim_bridge.scene_format.Scene, got {type(scene).__name__}')
     if scene.version != SCENE_FORMAT_VERSION:
         raise SceneError(f'scene.version: expected {SCENE_FORMAT_VERSION}, got {scene.version}')
+    n_items = len(scene.furniture) + len(scene.objects)
+    if n_items > MAX_SCENE_ITEMS:
+        raise SceneError(f'scene: {n_items} furniture and objects, more than the '
+                         f'{MAX_SCENE_ITEMS} accepted')
     room = scene.room
     if room.type not in ROOM_TYPES:
         raise SceneError(f'room.type: unknown room type {room.type!r}')

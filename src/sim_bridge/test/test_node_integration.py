@@ -262,6 +262,9 @@ def test_bad_requests_are_answered_and_a_good_one_still_is(probe, node_process):
         (LoadScene, '/load_scene', LoadScene.Request(scene_json='[' * 100_000), 'nested deeper'),
         (LoadScene, '/load_scene', LoadScene.Request(path='/dev/zero'), 'not a regular file'),
         (LoadScene, '/load_scene', LoadScene.Request(path='/tmp'), 'not a regular file'),
+        (LoadScene, '/load_scene', LoadScene.Request(scene_json=json.dumps(dict(
+            scene, objects=[dict(leaf, id=f'copy_{k}') for k in range(300)]))),
+         'more than the 200 accepted'),
         (GenerateScene, '/generate_scene', GenerateScene.Request(room_type='garage'), 'room_type'),
         (GenerateScene, '/generate_scene', GenerateScene.Request(room_type='office', seed=-1),
          'seed'),

@@ -127,6 +127,13 @@ def test_unreadable_scene_files_are_scene_errors(tmp_path, name, content, messag
         load_scene(path)
 
 
+def test_a_scene_of_too_many_items_is_refused_before_the_overlap_check():
+    # 500 objects took 78 s in the pairwise overlap check before the answer
+    books = tuple(dataclasses.replace(_book(), id=f'book_{k}') for k in range(300))
+    with pytest.raises(SceneError, match='301 furniture and objects, more than the 200'):
+        validate_scene(_scene(objects=books))
+
+
 def test_device_files_are_not_read():
     # /dev/zero would have been read until memory ran out
     with pytest.raises(SceneError, match='not a regular file'):
