@@ -36,8 +36,9 @@ def quaternion_to_matrix(q):
 
 
 #: Largest floor extent of a requested room, metres: the candidate grids grow with the
-#: floor area (a 100 km room asked for 189 TiB); the thesis's rooms are under 10 m.
-MAX_ROOM_SIZE_M = 30.0
+#: floor area (a 100 km room asked for 189 TiB; a 30 m room took 40 s with 40 sweeps); the
+#: thesis's rooms are under 10 m.
+MAX_ROOM_SIZE_M = 20.0
 #: Most object instances one request may place (each costs a Gibbs row per sweep; 1000
 #: took 9 s with 6 sweeps, and 10^6 asked for 39 GiB).
 MAX_INSTANCES = 200

@@ -83,7 +83,7 @@ def test_a_room_kilometres_across_is_refused():
     from test_scene_adapter import _scene
     data = _scene()
     data['room']['outline'] = [[0, 0], [1e5, 0], [1e5, 1e5], [0, 1e5]]
-    with pytest.raises(ArrangementError, match='more than the 30 m across'):
+    with pytest.raises(ArrangementError, match='more than the 20 m across'):
         conversions.request_to_scene(ArrangeObjects.Request(scene_json=json.dumps(data)))
 
 

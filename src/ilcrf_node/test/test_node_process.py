@@ -102,7 +102,7 @@ def test_arrange_objects_service_answers_and_refuses(node_process):
                 position=[float('nan'), 3.4, 0.0])), object_classes=['monitor']), 'finite'),
             (dict(scene_json=edited(lambda d: d['room'].update(
                 outline=[[0, 0], [1e5, 0], [1e5, 1e5], [0, 1e5]])), object_classes=['monitor']),
-             'more than the 30 m across'),
+             'more than the 20 m across'),
             (dict(scene_json='[' * 100_000, object_classes=['monitor']), 'nested deeper'),
             (dict(scene_json=scene, object_classes=['monitor'], counts=[4_000_000_000]),
              '4000000000 object instances'),
