@@ -42,19 +42,24 @@ MAX_ROOM_SIZE_M = 20.0
 #: Most object instances one request may place (each costs a Gibbs row per sweep; 1000
 #: took 9 s with 6 sweeps, and 10^6 asked for 39 GiB).
 MAX_INSTANCES = 200
-#: Most labelled segments of a scene.
+#: Most labelled segments, or furniture parts and objects, of a scene (3,000 objects
+#: already in a room took 12 s).
 MAX_SEGMENTS = 5000
 #: Labels a scene segment may carry: the Cornell part classes of Sec. 5.1, the support
 #: and seat names of :mod:`ilcrf_node.scene_data` and the object categories.
 SEGMENT_LABELS = CORNELL_LABELS | SUPPORT_LABELS | SEAT_LABELS | frozenset(ARRANGEMENT_CATEGORIES)
 
 
-def _check_room_size(room):
+def _check_room_size(room, existing):
+    n = len(room.parts) + len(existing.classes)
+    if n > MAX_SEGMENTS:
+        raise ArrangementError(f'scene: {n} parts and objects, more than the {MAX_SEGMENTS} '
+                               f'accepted')
     size = np.ptp(room.extent, axis=0)
     if size.max() > MAX_ROOM_SIZE_M:
         raise ArrangementError(f'scene: the room is {size[0]:.1f} x {size[1]:.1f} m, more than '
                                f'the {MAX_ROOM_SIZE_M:.0f} m across accepted (metres expected)')
-    return room
+    return room, existing
 
 
 def _rotation(q, where):
@@ -80,7 +85,7 @@ def request_to_scene(request):
         When neither or both scene inputs are set, or the scene cannot be read: malformed
         JSON, a missing or malformed field, segment ids that repeat or are missing, labels
         outside :data:`SEGMENT_LABELS`, bounding boxes with NaN or a zero quaternion, more
-        than :data:`MAX_SEGMENTS` labels or a room over :data:`MAX_ROOM_SIZE_M` across
+        than :data:`MAX_SEGMENTS` labels, parts or objects, or a room over :data:`MAX_ROOM_SIZE_M` across
         (:class:`ArrangementError`).
     """
     has_json = bool(request.scene_json.strip())
@@ -96,8 +101,7 @@ def request_to_scene(request):
                              f'{exc.colno}: {exc.msg}') from None
         except RecursionError:
             raise ValueError('scene_json: JSON nested deeper than any scene is') from None
-        room, existing = scene_dict_to_room(data)
-        return _check_room_size(room), existing
+        return _check_room_size(*scene_dict_to_room(data))
     segments, scene_labels = request.scene_segments.segments, request.scene_labels.labels
     if len(scene_labels) > MAX_SEGMENTS:
         raise ArrangementError(f'scene_labels: {len(scene_labels)} labels, more than the '
@@ -123,10 +127,9 @@ def request_to_scene(request):
         sizes.append([seg.bbox_size.x, seg.bbox_size.y, seg.bbox_size.z])
         rotations.append(_rotation(seg.bbox_pose.orientation,
                                    f'scene_segments: segment {seg.id} bbox_pose.orientation'))
-    room, existing = segments_to_room(labels, np.reshape(centers, (-1, 3)),
-                                      np.reshape(sizes, (-1, 3)),
-                                      np.reshape(rotations, (-1, 3, 3)))
-    return _check_room_size(room), existing
+    return _check_room_size(*segments_to_room(labels, np.reshape(centers, (-1, 3)),
+                                              np.reshape(sizes, (-1, 3)),
+                                              np.reshape(rotations, (-1, 3, 3))))
 
 
 def request_classes(request):

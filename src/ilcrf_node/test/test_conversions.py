@@ -87,6 +87,16 @@ def test_a_room_kilometres_across_is_refused():
         conversions.request_to_scene(ArrangeObjects.Request(scene_json=json.dumps(data)))
 
 
+def test_a_scene_of_too_many_objects_is_refused():
+    import json
+    from ilcrf_node.errors import ArrangementError
+    from test_scene_adapter import _scene
+    data = _scene()
+    data['objects'] = [dict(data['objects'][0], id=f'm{k}') for k in range(6000)]
+    with pytest.raises(ArrangementError, match='6002 parts and objects, more than the 5000'):
+        conversions.request_to_scene(ArrangeObjects.Request(scene_json=json.dumps(data)))
+
+
 def test_absurd_counts_are_refused_before_expanding():
     # 4e9 instances were expanded into a list of 4e9 strings
     with pytest.raises(ValueError, match='4000000000 object instances'):
