@@ -86,6 +86,8 @@ def main(argv=None):
     ap.add_argument("--storage", choices=("mcap", "sqlite3"), default="mcap")
     ap.add_argument("--start-time", type=float, default=1.0, help="stamp of the first frame, s")
     args = ap.parse_args(argv)
+    if args.out.exists():
+        ap.error(f"--out: {args.out} exists; remove it or choose another bag directory")
     seqs = load_utkinect(args.data_dir)
     if args.sequences:
         unknown = set(args.sequences) - {s.name for s in seqs}

@@ -24,3 +24,12 @@ def test_bag_round_trip(tmp_path):
     np.testing.assert_allclose(np.diff(t), [2 / 30, 2 / 30], atol=1e-6)
     with pytest.raises(FileExistsError, match="out"):
         export_sequences([seq], out)
+
+
+def test_the_command_refuses_an_existing_bag_in_one_line(tmp_path, capsys):
+    from anticipation_node.bag_export import main
+    (tmp_path / "bag").mkdir()
+    with pytest.raises(SystemExit) as exit_info:
+        main(["--out", str(tmp_path / "bag"), "--data-dir", str(tmp_path)])
+    assert exit_info.value.code == 2
+    assert "exists; remove it or choose another bag directory" in capsys.readouterr().err
