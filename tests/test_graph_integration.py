@@ -32,12 +32,24 @@ def ros_node():
     thread.join(timeout=5)
 
 
-def _call(node, srv_type, name, request, timeout=30.0):
+def _call(node, srv_type, name, request, timeout=30.0, resend_s=10.0):
+    """Call a service; a request unanswered after ``resend_s`` is sent again, until ``timeout``.
+
+    A request sent just after the service is discovered can lose its answer: the server's
+    reply writer may not have matched this client's reader yet, and Fast DDS then drops the
+    reply ("client will not receive response", ros2/ros2#1017; the same race in Cyclone DDS,
+    ros2/rmw_cyclonedds#187). The scene-graph test lost one answer for 60 s in 2 of about
+    10 runs here. A node that does not answer at all still fails at ``timeout``.
+    """
     client = node.create_client(srv_type, name)
     assert client.wait_for_service(timeout_sec=timeout), f'service {name} did not appear'
-    future = client.call_async(request)
-    assert wait_for(future.done, timeout), f'service {name} did not answer'
-    return future.result()
+    for _ in range(max(1, int(np.ceil(timeout / resend_s)))):
+        future = client.call_async(request)
+        if wait_for(future.done, resend_s):
+            return future.result()
+        client.remove_pending_request(future)
+        print(f'{name}: no answer in {resend_s} s, sending the request again', flush=True)
+    raise AssertionError(f'service {name} did not answer in {timeout} s')
 
 
 def test_segments_arrive_and_the_objects_on_the_table_are_found(launch_graph, ros_node):
