@@ -2,20 +2,30 @@
 from __future__ import annotations
 
 import sys
+import time
 
 import rclpy
 
 
-def call(node, srv_type, name, request, timeout):
-    """Call a service and wait for its answer (raises RuntimeError on a time-out)."""
+def call(node, srv_type, name, request, timeout, resend_s=30.0):
+    """Call a service and wait for its answer (raises RuntimeError on a time-out).
+
+    A request unanswered after ``resend_s`` is sent once more (within ``timeout``): a reply
+    to a request made just after discovery can be lost (ros2/ros2#1017).
+    """
     client = node.create_client(srv_type, name)
     if not client.wait_for_service(timeout_sec=timeout):
         raise RuntimeError(f'service {name} did not appear within {timeout:g} s')
-    future = client.call_async(request)
-    rclpy.spin_until_future_complete(node, future, timeout_sec=timeout)
-    if not future.done():
-        raise RuntimeError(f'service {name} did not answer within {timeout:g} s')
-    return future.result()
+    deadline = time.monotonic() + timeout
+    while True:
+        future = client.call_async(request)
+        wait = min(resend_s, deadline - time.monotonic())
+        rclpy.spin_until_future_complete(node, future, timeout_sec=max(wait, 0.0))
+        if future.done():
+            return future.result()
+        client.remove_pending_request(future)
+        if time.monotonic() >= deadline - 1e-3:
+            raise RuntimeError(f'service {name} did not answer within {timeout:g} s')
 
 
 def call_once(node_name, srv_type, name, request, timeout):
