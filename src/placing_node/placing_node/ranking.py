@@ -106,13 +106,14 @@ class PlacementModel:
         note : str
         """
         name = f'{object_class}|{area_class}'
-        own = self.task_model(name) if known_pair and len(self.tasks) > 1 else None
-        if own is not None:
-            return own, f'ranked by the task model {name} (a pair the model was trained on)'
         if len(self.tasks) == 1:
             return self, f'ranked by the single model {self.tasks[0]}'
-        why = 'known_pair_model is off' if known_pair is False and name in self.tasks \
-            else f'{name} is not one of them'
+        if name in self.tasks:
+            if known_pair:
+                return self.task_model(name), f'ranked by the task model {name} (a pair the model was trained on)'
+            why = 'known_pair_model is off'
+        else:
+            why = f'{name} is not one of them'
         return self, f'ranked by the vote of {len(self.tasks)} task models ({why})'
 
     def save(self, path):

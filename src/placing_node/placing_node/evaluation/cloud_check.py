@@ -113,7 +113,7 @@ def time_request(object_name, area_name, model, rng, top_k=5, max_checks=30, n_c
     with StabilityLabeller(obj, area, LabelSettings()) as lab:
         stable, colliding, final = lab.label(rot, trans)
     truly = (stable & ~colliding)[screened.passed]
-    liked = (truly & preferred(obj, area_name, final[screened.passed])) if len(truly) else truly
+    liked = truly & preferred(obj, area_name, final[screened.passed])
     return {'task': f'{object_name}|{area_name}', 'total_s': total,
             'examined': screened.examined, 'checked': screened.checked, 'colliding': screened.colliding, 'passed': len(screened.passed),
             'truly_colliding': int(colliding.sum()), 'truly_stable': truly.tolist(),

@@ -102,14 +102,13 @@ def train_model(data, pair_index, scenario, max_iter, models=None):
     return PlacementModel.from_estimator(make_learner('seso', max_iter).fit(data['X'][train], data['y'][train]))
 
 
-def saved_model(path, name, use):
-    """A saved PlacementModel for pair ``name``: its own task model (``use='own'``) or all tasks."""
-    model = PlacementModel.load(path)
+def saved_model(model, name, use):
+    """Of a saved PlacementModel, pair ``name``'s own task model (``use='own'``) or all tasks."""
     if use == 'vote':
         return model
     own = model.task_model(name)
     if own is None:
-        raise SystemExit(f'{path} has no task model of {name}')
+        raise SystemExit(f'the model has no task model of {name}')
     return own
 
 
@@ -170,7 +169,8 @@ def main(argv=None):
     trials = 2 if args.quick else args.trials
     max_iter = 500 if args.quick else args.max_iter
     if args.model:
-        names = list(PlacementModel.load(args.model).tasks)
+        saved = PlacementModel.load(args.model)
+        names = list(saved.tasks)
     else:
         data = load_dataset(args.data)
         names = list(data['pair_names'])
@@ -183,7 +183,7 @@ def main(argv=None):
     rows = []
     for name in pairs:
         if args.model:
-            model = saved_model(args.model, name, args.use)
+            model = saved_model(saved, name, args.use)
         else:
             model = train_model(data, names.index(name), args.scenario, max_iter, models)
         rows.append(run_pair(name, model, trials, rng, reject_colliding=args.reject_colliding))

@@ -22,8 +22,6 @@ from placing_node.dataset import load_dataset
 from placing_node.metrics import evaluate
 from placing_node.ranking import PlacementModel, shipped_model_path
 
-METRICS = ('R0', 'P@5', 'AUC')
-
 
 def score_pairs(data, model, seed):
     """Per-pair metrics of the pair's own task model and of the vote.
