@@ -68,6 +68,7 @@ from .anticipation_conversion import (frame_to_arrays, futures_to_markers, futur
                                       s_to_stamp)
 from .data_paths import default_data_dir
 from .default_model import default_model_path, learn_default_model
+from .service_guard import guarded
 from .skeleton_history import ACCEPTED, PersonHistories, history_from_frames
 
 _PARAMETERS = {
@@ -154,7 +155,8 @@ class AnticipationNode(Node):
         self.create_subscription(SkeletonFrame, 'skeleton_frames', self._on_frame,
                                  qos_profile_sensor_data)
         self.create_subscription(ObjectTrack, 'object_tracks', self._on_object, 10)
-        self.create_service(Anticipate, 'anticipate', self._on_anticipate,
+        self.create_service(Anticipate, 'anticipate',
+                            guarded(self._on_anticipate, self.get_logger(), 'anticipate'),
                             callback_group=MutuallyExclusiveCallbackGroup())
         self._timer = self.create_timer(1.0 / self.config.rate_hz, self._on_timer)
         threading.Thread(target=self._load_model, daemon=True).start()

@@ -54,6 +54,7 @@ from .conversions import (heatmaps_to_msgs, humans_to_markers, humans_to_msgs, p
                           request_classes, request_to_scene)
 from .errors import ArrangementError
 from .ilcrf import ILCRF
+from .service_guard import guarded, internal_error
 
 _PARAMETERS = {
     'model_path': ('', 'Trained ILCRF model (.npz); empty: the model shipped with the package.'),
@@ -118,8 +119,11 @@ class IlcrfNode(Node):
         self._poses = self.create_publisher(HumanPoseArray, 'hallucinated_human_poses', latched)
         # Gibbs sampling takes up to seconds: its own group, so parameter services stay live
         slow = MutuallyExclusiveCallbackGroup()
-        self.create_service(LabelScene, 'label_scene', self._not_available)
-        self.create_service(ArrangeObjects, 'arrange_objects', self._arrange, callback_group=slow)
+        log = self.get_logger()
+        self.create_service(LabelScene, 'label_scene',
+                            guarded(self._not_available, log, 'label_scene'))
+        self.create_service(ArrangeObjects, 'arrange_objects',
+                            guarded(self._arrange, log, 'arrange_objects'), callback_group=slow)
         self._action = ActionServer(self, ArrangeObjectsAction, 'arrange_objects',
                                     execute_callback=self._execute_arrangement,
                                     cancel_callback=lambda _goal: CancelResponse.ACCEPT,
@@ -179,6 +183,8 @@ class IlcrfNode(Node):
             goal_handle.canceled()
             self.get_logger().info(f'arrange_objects goal {exc}')
             return result
+        except Exception as exc:  # noqa: BLE001 - rclpy would abort it with an empty message
+            result = internal_error(type(result), 'arrange_objects', exc, self.get_logger())
         if result.success:
             goal_handle.succeed()
         else:

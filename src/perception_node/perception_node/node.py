@@ -46,6 +46,7 @@ from .pipeline import PerceptionParams, segment_geometries, segment_scene
 from .plane_clustering import PlaneClusteringParams, segment_planes_and_clusters
 from .pointcloud2 import PointCloudFormatError, cloud_to_arrays
 from .segment_conversion import segments_to_msg
+from .service_guard import guarded
 
 METHODS = {'region_growing': 'smoothness_region_growing',
            'plane_clustering': 'plane_removal_euclidean_clustering'}
@@ -152,7 +153,8 @@ class PerceptionNode(Node):
         self.create_subscription(PointCloud2, 'camera/depth/points', self._on_cloud,
                                  qos_profile_sensor_data)
         self.create_subscription(PoseStamped, 'camera/pose', self._on_pose, 10)
-        self.create_service(SegmentCloud, 'segment_cloud', self._on_segment_cloud,
+        self.create_service(SegmentCloud, 'segment_cloud',
+                            guarded(self._on_segment_cloud, self.get_logger(), 'segment_cloud'),
                             callback_group=MutuallyExclusiveCallbackGroup())
         self._pose = None
         self._pending = None

@@ -39,6 +39,7 @@ import numpy as np
 import rclpy
 from geometry_msgs.msg import Pose, PoseStamped
 from perception_node.pointcloud2 import cloud_to_arrays
+from perception_node.service_guard import guarded
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
@@ -85,7 +86,7 @@ LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
 #: Largest object cloud check_placement_stability accepts, points (a whole Kinect frame
 #: is 307,200).
 MAX_CLOUD_POINTS = 310_000
-# What a bad request can raise; anything else is a bug and propagates.
+# What a bad request can raise; anything else is a bug, answered as an internal error (guarded).
 _BAD_INPUT = (SceneError, ValueError, KeyError, OSError)
 
 
@@ -149,17 +150,16 @@ class SimBridgeNode(Node):
         self.create_timer(1.0 / self.config.rate_hz, self._on_timer,
                           callback_group=MutuallyExclusiveCallbackGroup())
         services = MutuallyExclusiveCallbackGroup()
-        self.create_service(Trigger, 'reset_scene', self._on_reset, callback_group=services)
-        self.create_service(LoadScene, 'load_scene', self._on_load, callback_group=services)
-        self.create_service(GenerateScene, 'generate_scene', self._on_generate,
-                            callback_group=services)
-        self.create_service(AddObject, 'add_object', self._on_add_object, callback_group=services)
-        self.create_service(RemoveObject, 'remove_object', self._on_remove_object,
-                            callback_group=services)
-        self.create_service(SetCameraPose, 'set_camera_pose', self._on_set_camera_pose,
-                            callback_group=services)
-        self.create_service(CheckPlacementStability, 'check_placement_stability',
-                            self._on_check_stability, callback_group=services)
+        for srv_type, name, callback in (
+                (Trigger, 'reset_scene', self._on_reset),
+                (LoadScene, 'load_scene', self._on_load),
+                (GenerateScene, 'generate_scene', self._on_generate),
+                (AddObject, 'add_object', self._on_add_object),
+                (RemoveObject, 'remove_object', self._on_remove_object),
+                (SetCameraPose, 'set_camera_pose', self._on_set_camera_pose),
+                (CheckPlacementStability, 'check_placement_stability', self._on_check_stability)):
+            self.create_service(srv_type, name, guarded(callback, self.get_logger(), name),
+                                callback_group=services)
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.get_logger().info(f'publishing camera/depth/points at {self.config.rate_hz} Hz '
                                f'from {self._sim.scene_id}')

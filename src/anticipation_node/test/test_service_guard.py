@@ -1,0 +1,43 @@
+"""An unexpected exception in anticipate is answered and the node keeps serving.
+
+The node runs in this process as its ``main`` runs it and is called over DDS (loopback) by
+a client of its own context (``tests/service_testing.py``).
+"""
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from synthetic import arm_swing_sequence
+
+rclpy = pytest.importorskip('rclpy', reason='ROS 2 is not importable: source ros2_ws/env.sh')
+node_module = pytest.importorskip('anticipation_node.node',
+                                  reason='scene_interfaces not importable: source ros2_ws/env.sh')
+
+sys.path.append(str(Path(__file__).resolve().parents[3] / 'tests'))
+from service_testing import raise_once, serve  # noqa: E402
+
+
+def test_an_unexpected_error_is_answered_and_the_next_request_served(monkeypatch):
+    from scene_interfaces.srv import Anticipate
+
+    from anticipation_node.anticipation_conversion import arrays_to_frame
+    t, joints = arm_swing_sequence(seconds=2.0, seed=5)
+    request = Anticipate.Request(history=[arrays_to_frame(a, b) for a, b in zip(t, joints)],
+                                 horizon_s=3.0, top_k=2, seed=0)
+    with serve(node_module.AnticipationNode) as served:   # the shipped model
+        deadline = time.monotonic() + 30   # it loads on a worker thread
+        while served.node.model is None and time.monotonic() < deadline:
+            time.sleep(0.1)
+        assert served.node.model is not None, served.node.model_error
+        good = served.call(Anticipate, 'anticipate', request)
+        assert good.success and len(good.anticipation.futures) == 2, good.message
+        monkeypatch.setattr(node_module, 'history_from_frames',
+                            raise_once(node_module.history_from_frames))
+        bad = served.call(Anticipate, 'anticipate', request)
+        assert not bad.success and not bad.anticipation.futures
+        assert bad.message.startswith('internal error in anticipate: RuntimeError: injected bug')
+        again = served.call(Anticipate, 'anticipate', request)
+    assert again.success, again.message
+    assert again.anticipation.futures == good.anticipation.futures   # same seed, same futures

@@ -1,0 +1,92 @@
+"""An unexpected exception in a service callback is answered and the node keeps serving.
+
+The node runs in this process as its ``main`` runs it and is called over DDS (loopback) by
+a client of its own context (``tests/service_testing.py``).
+"""
+import json
+import sys
+from pathlib import Path
+
+import pytest
+
+rclpy = pytest.importorskip('rclpy', reason='ROS 2 is not sourced')
+node_module = pytest.importorskip('ilcrf_node.node', reason='scene_interfaces is not built/sourced')
+
+from test_node_process import _scene  # noqa: E402
+
+from ilcrf_node.service_guard import internal_error  # noqa: E402
+
+sys.path.append(str(Path(__file__).resolve().parents[3] / 'tests'))
+from service_testing import raise_once, serve  # noqa: E402
+
+
+class _Log:
+    def __init__(self):
+        self.errors = []
+
+    def error(self, text):
+        self.errors.append(text)
+
+
+def test_every_response_type_takes_the_internal_error_answer():
+    import scene_interfaces.srv as srv
+    from scene_interfaces.action import ArrangeObjects, ExecutePlacements
+    from std_srvs.srv import Trigger
+    types = [getattr(srv, n).Response for n in dir(srv) if hasattr(getattr(srv, n), 'Response')]
+    assert len(types) == 11
+    types += [Trigger.Response, ArrangeObjects.Result, ExecutePlacements.Result]
+    for response_type in types:
+        log = _Log()
+        try:
+            raise RuntimeError('boom')
+        except RuntimeError as exc:
+            answer = internal_error(response_type, 'some_service', exc, log)
+        assert type(answer) is response_type and answer.success is False
+        assert answer.message.startswith('internal error in some_service: RuntimeError: boom; '
+                                         'the node keeps serving')
+        assert 'Traceback' in log.errors[0] and "RuntimeError('boom')" in log.errors[0]
+
+
+@pytest.fixture
+def served():
+    with serve(node_module.IlcrfNode, 'gibbs_sweeps:=4') as served:
+        yield served
+
+
+def test_an_unexpected_error_is_answered_and_the_next_request_served(served, monkeypatch):
+    from scene_interfaces.srv import ArrangeObjects
+    request = ArrangeObjects.Request(scene_json=json.dumps(_scene()), object_classes=['monitor'],
+                                     seed=1)
+    good = served.call(ArrangeObjects, 'arrange_objects', request)
+    assert good.success and len(good.placements) == 1, good.message
+    monkeypatch.setattr(node_module, 'request_to_scene', raise_once(node_module.request_to_scene))
+    bad = served.call(ArrangeObjects, 'arrange_objects', request)
+    assert not bad.success and not bad.placements
+    assert bad.message.startswith('internal error in arrange_objects: RuntimeError: injected bug')
+    again = served.call(ArrangeObjects, 'arrange_objects', request)
+    assert again.success, again.message
+    assert again.placements[0].pose == good.placements[0].pose
+
+
+def test_an_unexpected_error_aborts_an_action_goal_with_the_same_message(served, monkeypatch):
+    from action_msgs.msg import GoalStatus
+    from rclpy.action import ActionClient
+    from scene_interfaces.action import ArrangeObjects as ArrangeObjectsAction
+    monkeypatch.setattr(node_module, 'request_to_scene', raise_once(node_module.request_to_scene))
+    action = ActionClient(served.caller, ArrangeObjectsAction, 'arrange_objects')
+    assert action.wait_for_server(timeout_sec=20)
+    goal = ArrangeObjectsAction.Goal(scene_json=json.dumps(_scene()), object_classes=['monitor'],
+                                     seed=1)
+    outcomes = []
+    for _ in range(2):
+        sent = action.send_goal_async(goal)
+        served.executor.spin_until_future_complete(sent, timeout_sec=30)
+        result = sent.result().get_result_async()
+        served.executor.spin_until_future_complete(result, timeout_sec=30)
+        assert result.done(), 'no result within 30 s'
+        outcomes.append(result.result())
+    assert outcomes[0].status == GoalStatus.STATUS_ABORTED and not outcomes[0].result.success
+    assert outcomes[0].result.message.startswith(
+        'internal error in arrange_objects: RuntimeError: injected bug')
+    assert outcomes[1].status == GoalStatus.STATUS_SUCCEEDED, outcomes[1].result.message
+    action.destroy()
