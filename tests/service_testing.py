@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import os
 import threading
+import time
 from contextlib import contextmanager
 
 
@@ -31,14 +32,24 @@ class Served:
         self.node, self.caller, self.executor = node, caller, executor
         self._clients = {}
 
-    def call(self, srv_type, name, request, timeout_s=30.0):
-        """Call service ``name`` over DDS and return its answer (fails after ``timeout_s``)."""
+    def call(self, srv_type, name, request, timeout_s=30.0, resend_s=10.0):
+        """Call service ``name`` over DDS and return its answer (fails after ``timeout_s``).
+
+        A request unanswered after ``resend_s`` is sent again: the first reply can be lost
+        to the discovery race (the service sees the client before the client's reader is
+        matched).
+        """
         if name not in self._clients:
             client = self.caller.create_client(srv_type, name)
             assert client.wait_for_service(timeout_sec=20.0), f'{name} never appeared'
             self._clients[name] = client
-        future = self._clients[name].call_async(request)
-        self.executor.spin_until_future_complete(future, timeout_sec=timeout_s)
+        deadline = time.monotonic() + timeout_s
+        while True:
+            future = self._clients[name].call_async(request)
+            self.executor.spin_until_future_complete(
+                future, timeout_sec=max(0.0, min(resend_s, deadline - time.monotonic())))
+            if future.done() or time.monotonic() >= deadline:
+                break
         assert future.done(), f'{name}: no answer within {timeout_s} s'
         return future.result()
 

@@ -81,6 +81,7 @@ def test_an_unexpected_error_aborts_an_action_goal_with_the_same_message(served,
     for _ in range(2):
         sent = action.send_goal_async(goal)
         served.executor.spin_until_future_complete(sent, timeout_sec=30)
+        assert sent.done() and sent.result().accepted, 'goal not accepted within 30 s'
         result = sent.result().get_result_async()
         served.executor.spin_until_future_complete(result, timeout_sec=30)
         assert result.done(), 'no result within 30 s'
