@@ -71,3 +71,22 @@ def test_neno_diagnosis_transfer_and_options_on_a_small_problem():
     assert all(0.5 < r['AUC'] <= 1.0 for r in rows)
     z = per_task_standardised(data)['X'][(data['pair'] == 2) & (data['split'] == 1)]
     np.testing.assert_allclose(z.mean(axis=0), 0.0, atol=1e-12)
+
+
+def test_extent_normalised_caging_divides_heights_and_gaps_by_the_extent():
+    from placing_node.evaluation.neno_diagnosis import extent_normalised_caging
+    rng = np.random.default_rng(3)
+    box = np.array([[x, y, z] for x in (0, 0.2) for y in (0, 0.1) for z in (0, 0.05)])
+    rot = np.stack([np.eye(3), np.array([[0, -1, 0], [1, 0, 0], [0, 0, 1.0]])])  # yaw 90 degrees
+    X = rng.uniform(0.01, 1, size=(2, 145))
+    data = {'pair_names': np.array(['box|flat']), 'pair': np.zeros(2, int), 'X': X,
+            'rotations': rot, 'cloud_box': box}
+    Z = extent_normalised_caging(data)['X']
+    np.testing.assert_allclose(Z[:, :12], X[:, :12])
+    np.testing.assert_allclose(Z[:, 33:], X[:, 33:])
+    np.testing.assert_allclose(Z[:, 12:21], X[:, 12:21] / 0.05)
+    gaps, raw = Z[:, 21:33].reshape(2, 3, 4), X[:, 21:33].reshape(2, 3, 4)
+    np.testing.assert_allclose(gaps[0, :, :2], raw[0, :, :2] / 0.2)   # x gaps / x width
+    np.testing.assert_allclose(gaps[0, :, 2:], raw[0, :, 2:] / 0.1)
+    np.testing.assert_allclose(gaps[1, :, :2], raw[1, :, :2] / 0.1)   # rotated: x width 0.1
+    np.testing.assert_allclose(gaps[1, :, 2:], raw[1, :, 2:] / 0.2)

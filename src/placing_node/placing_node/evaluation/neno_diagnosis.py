@@ -15,6 +15,11 @@ scored on; it reads test splits, so it must never be pointed at those.
 * ``options``: NENO learners with one option changed at a time (C, class
   weights, per-task feature scaling), scored by R0, P@5, AUC and the AUCs
   against the stability and the preference labels alone.
+* ``groups`` (``--groups``): NENO voting of independent SVMs on one feature
+  group at a time (Sec. 7.4.1: contact, caging, histogram), as the features
+  are and with the caging heights and gaps divided by the placed object's
+  extent (:func:`extent_normalised_caging`): which features carry over to a
+  new object in a new area.
 
     python -m placing_node.evaluation.neno_diagnosis --data out/placing/dev300_seed1.npz
 """
@@ -26,7 +31,8 @@ import numpy as np
 
 from placing_node import catalog
 from placing_node.dataset import load_dataset
-from placing_node.evaluation.learning import _disjoint, fit_neno, neno_training_rows
+from placing_node.evaluation.learning import TaskModels, _disjoint, fit_neno, neno_training_rows, training_tasks
+from placing_node.features import CAGING, GROUPS
 from placing_node.metrics import auc, evaluate
 from placing_node.preferences import _rule
 from placing_node.svm import LinearSVM, vote
@@ -94,6 +100,64 @@ def per_task_standardised(data):
     return dict(data, X=X)
 
 
+def extent_normalised_caging(data):
+    """A copy of ``data`` whose caging heights and gaps are in units of the object's extent.
+
+    The 9 zone heights (columns 12-20, metres above the cage bottom) are divided
+    by the placed object's height and the 12 gaps of Eq. 7.1 (columns 21-32,
+    metres, 3 levels x 4 sides -x, +x, -y, +y) by its width along the gap's
+    axis; the relative-height histogram (33-48) is already relative.  The
+    extent is that of the object's cloud under each placement's rotation.
+    """
+    X = data['X'].copy()
+    if X.shape[1] != 145:
+        raise ValueError(f'X: expected the 145 features of the default settings, got {X.shape[1]}')
+    extent = np.empty((len(X), 3))
+    for p, name in enumerate(data['pair_names']):
+        rows = np.nonzero(data['pair'] == p)[0]
+        placed = np.einsum('nij,pj->npi', data['rotations'][rows], data[f"cloud_{name.split('|')[0]}"])
+        extent[rows] = np.maximum(placed.max(axis=1) - placed.min(axis=1), 1e-3)
+    c0 = CAGING.start
+    X[:, c0:c0 + 9] /= np.maximum(extent[:, 2:3], 0.005)
+    gaps = X[:, c0 + 9:c0 + 21].reshape(-1, 3, 4)
+    gaps[:, :, :2] /= extent[:, None, 0:1]
+    gaps[:, :, 2:] /= extent[:, None, 1:2]
+    X[:, c0 + 9:c0 + 21] = gaps.reshape(-1, 12)
+    return dict(data, X=X)
+
+
+def feature_groups(data, C=0.1, max_iter=3000, log=print):
+    """Mean NENO metrics of independent SVMs with voting on each feature group.
+
+    Returns
+    -------
+    list of dict: 'features', 'caging' ('as is' or 'extent-normalised'), R0, P@5,
+    AUC and 'AUC stable' (the AUC of the same scores against stability alone)
+    """
+    cols = np.arange(data['X'].shape[1])
+    groups = {'all': cols, **{k: cols[v] for k, v in GROUPS.items()}}
+    rows = []
+    for caging, d in (('as is', data), ('extent-normalised', extent_normalised_caging(data))):
+        for gname, g in groups.items():
+            if caging != 'as is' and gname not in ('all', 'caging'):
+                continue
+            models = TaskModels(d, g, max_iter)
+            res = []
+            for p in range(len(d['pair_names'])):
+                te = (d['pair'] == p) & (d['split'] == 1)
+                if not d['y'][te].any():
+                    continue
+                s = vote(np.column_stack([models.get(q, C).decision_function(d['X'][te][:, g])
+                                          for q in training_tasks(d, p)]))
+                e = evaluate(s, d['y'][te], np.random.default_rng(0))
+                e['AUC stable'] = _auc_or_nan(s, d['stable'][te])
+                res.append(e)
+            rows.append({'features': gname, 'caging': caging, 'C': C,
+                         **{k: float(np.nanmean([r[k] for r in res])) for k in res[0]}})
+            log(json.dumps(rows[-1]))
+    return rows
+
+
 def options(data, option_list=OPTIONS, max_iter=3000, log=print):
     """Mean NENO metrics of each (kind, overrides, per-task scaling) option."""
     rows = []
@@ -130,8 +194,15 @@ def main(argv=None):
     parser.add_argument('--lambda-grid', nargs='+', type=float, default=None, metavar='L',
                         help='only: NENO shared sparsity at C = 1 for every (lambda_S, lambda_B) in L x L '
                              '(how learning.HYPER\'s lambdas were chosen: L = 0.01 0.1 1)')
+    parser.add_argument('--groups', action='store_true',
+                        help='only: NENO independent SVMs (C = 0.1) on each feature group, and with '
+                             'extent-normalised caging features')
     args = parser.parse_args(argv)
     data = load_dataset(args.data)
+    if args.groups:
+        with open(args.out, 'w') as f:
+            json.dump({'groups': feature_groups(data, max_iter=args.max_iter)}, f, indent=1)
+        return
     if args.lambda_grid:
         grid = [('shared', {'C': 1.0, 'lambda_s': ls, 'lambda_b': lb}, False)
                 for ls in args.lambda_grid for lb in args.lambda_grid]
