@@ -204,12 +204,22 @@ class HandTrajectoryAnticipator:
             d[d < 1e-12] = np.inf
         return np.maximum(d.min(axis=1), 0.0)
 
-    def _calibrate(self, sequences, n, rng):
-        """Choose ``w`` minimising the top-1 MHD on training observation points."""
+    def calibration_points(self, sequences, n, rng):
+        """Candidates of up to ``n`` observation points drawn from training sequences.
+
+        Each point ends at a random labelled sample of a random sequence and looks
+        ``horizon_s`` ahead; its candidates exclude the point's own subject (group).
+
+        Returns
+        -------
+        list of (prior, pose_term, transition_term, mhd) tuples of (n_candidates,) float
+            arrays: sampling log-prior, the two human terms of :meth:`_human_scores`, and
+            each candidate's modified Hausdorff distance to the true hand path (metres).
+        """
         nh, nf = self.library_.n_hist_, self.library_.n_future_
-        errs = []
+        out = []
         tries = 0
-        while len(errs) < n and tries < 20 * n:
+        while len(out) < n and tries < 20 * n:
             tries += 1
             s = sequences[rng.integers(len(sequences))]
             if len(s.times) < nh + nf + 2 or s.labels.max() < 0:
@@ -220,13 +230,19 @@ class HandTrajectoryAnticipator:
             comp = self._candidates(s.poses[: i + 1], s.roots[: i + 1], self.horizon_s, rng,
                                     exclude_group=s.group)
             true = s.hands[i + 1: i + nf + 1]
+            parts = np.array([c["human_parts"] for c in comp["futures"]]).reshape(-1, 2)
             e = [modified_hausdorff(c["hand"], true) for c in comp["futures"]]
-            errs.append((comp["prior"], comp["human"], np.asarray(e)))
+            out.append((comp["prior"], parts[:, 0], parts[:, 1], np.asarray(e)))
+        return out
+
+    def _calibrate(self, sequences, n, rng):
+        """Choose ``w`` minimising the top-1 MHD on training observation points."""
+        errs = self.calibration_points(sequences, n, rng)
         if not errs:
             return 0.0
         best_w, best = 0.0, np.inf
         for w in _WEIGHT_GRID:
-            mhd = np.mean([e[np.argmax(p + w * h)] for p, h, e in errs])
+            mhd = np.mean([e[np.argmax(p + w * (a + b))] for p, a, b, e in errs])
             if mhd < best - 1e-9:
                 best_w, best = w, mhd
         return best_w
