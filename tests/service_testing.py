@@ -1,8 +1,8 @@
-"""Helpers of the packages' service-guard tests (src/*/test/test_service_guard.py).
+"""Helpers of the packages' callback-guard tests (src/*/test/test_callback_guard.py).
 
 A node is served in the test's process, as its ``main`` serves it (a MultiThreadedExecutor,
-here on a thread), and called by a client node in a context of its own, so that requests
-and answers travel over DDS (loopback, the ``ROS_DOMAIN_ID`` of the run).  A package test
+here on a thread), and called by a client node in a context of its own, so that requests,
+answers and messages travel over DDS (loopback, the ``ROS_DOMAIN_ID`` of the run).  A package test
 imports this module by path: ament_python packages share no Python package.
 """
 from __future__ import annotations
@@ -13,15 +13,39 @@ import time
 from contextlib import contextmanager
 
 
+#: How a parameter change is refused when its check raises ``injected_bug``'s error.
+INJECTED_PARAMETER_BUG = ('internal error in set_parameters: RuntimeError: injected bug; no '
+                          'parameter was changed')
+
+
+def injected_bug(*_args, **_kwargs):
+    """Stand-in for a function with a bug: raises ``RuntimeError('injected bug')``."""
+    raise RuntimeError('injected bug')
+
+
+class ErrorLog:
+    """A logger that keeps what is logged at error level (``errors``, a list of str)."""
+
+    def __init__(self):
+        self.errors = []
+
+    def error(self, text):
+        self.errors.append(text)
+
+
 def raise_once(function):
-    """``function`` that raises ``RuntimeError('injected bug')`` at its first call only."""
+    """``function`` that raises ``RuntimeError('injected bug')`` at its first call only.
+
+    The returned function's ``calls`` attribute counts its calls (the first one raised).
+    """
     calls = []
 
     def patched(*args, **kwargs):
         calls.append(1)
         if len(calls) == 1:
-            raise RuntimeError('injected bug')
+            injected_bug()
         return function(*args, **kwargs)
+    patched.calls = calls
     return patched
 
 
@@ -53,6 +77,36 @@ class Served:
         assert future.done(), f'{name}: no answer within {timeout_s} s'
         return future.result()
 
+    def set_parameter(self, name, value):
+        """Set the served node's parameter ``name`` over DDS; the SetParametersResult."""
+        from rcl_interfaces.srv import SetParameters
+        from rclpy.parameter import Parameter
+        request = SetParameters.Request(parameters=[Parameter(name, value=value)
+                                                    .to_parameter_msg()])
+        return self.call(SetParameters, f'/{self.node.get_name()}/set_parameters',
+                         request).results[0]
+
+    def wait_for_message(self, msg_type, topic, publish=None, every_s=0.2, timeout_s=60.0):
+        """The first message on ``topic`` after this call, over DDS (reliable, depth 10).
+
+        ``publish()``, if given, is called every ``every_s`` seconds until one arrives: a
+        message sent before the topic's endpoints matched is lost.
+        """
+        received = []
+        subscription = self.caller.create_subscription(msg_type, topic, received.append, 10)
+        try:
+            deadline = time.monotonic() + timeout_s
+            while not received and time.monotonic() < deadline:
+                if publish is not None:
+                    publish()
+                until = min(deadline, time.monotonic() + every_s)
+                while not received and time.monotonic() < until:
+                    self.executor.spin_once(timeout_sec=max(0.0, until - time.monotonic()))
+        finally:
+            self.caller.destroy_subscription(subscription)
+        assert received, f'nothing on {topic} within {timeout_s} s'
+        return received[0]
+
 
 @contextmanager
 def serve(make_node, *parameters):
@@ -75,7 +129,7 @@ def serve(make_node, *parameters):
         spinning.start()
         context = rclpy.Context()
         rclpy.init(context=context)
-        caller = rclpy.create_node('service_guard_test_client', context=context)
+        caller = rclpy.create_node('callback_guard_test_client', context=context)
         caller_executor = SingleThreadedExecutor(context=context)
         caller_executor.add_node(caller)
         yield Served(node, caller, caller_executor)

@@ -68,7 +68,7 @@ from .anticipation_conversion import (frame_to_arrays, futures_to_markers, futur
                                       s_to_stamp)
 from .data_paths import default_data_dir
 from .default_model import default_model_path, learn_default_model
-from .service_guard import guarded
+from .callback_guard import guarded, guarded_callback, guarded_parameters
 from .skeleton_history import ACCEPTED, PersonHistories, history_from_frames
 
 _PARAMETERS = {
@@ -136,7 +136,9 @@ class AnticipationNode(Node):
         for name, (default, description) in _PARAMETERS.items():
             self.declare_parameter(name, default, ParameterDescriptor(description=description))
         self.config = _config_from(self._values())
-        self.add_on_set_parameters_callback(self._on_set_parameters)
+        log = self.get_logger()
+        self.add_on_set_parameters_callback(
+            guarded_parameters(self._on_set_parameters, log, SetParametersResult))
         self.model = None
         self.model_error = 'model still loading'
         self._lock = threading.Lock()
@@ -152,13 +154,16 @@ class AnticipationNode(Node):
         self._stop = False
         self._pub = self.create_publisher(ActivityAnticipation, 'anticipations', 10)
         self._markers = self.create_publisher(MarkerArray, 'anticipation_markers', 1)
-        self.create_subscription(SkeletonFrame, 'skeleton_frames', self._on_frame,
+        self.create_subscription(SkeletonFrame, 'skeleton_frames',
+                                 guarded_callback(self._on_frame, log, 'skeleton_frames'),
                                  qos_profile_sensor_data)
-        self.create_subscription(ObjectTrack, 'object_tracks', self._on_object, 10)
+        self.create_subscription(ObjectTrack, 'object_tracks',
+                                 guarded_callback(self._on_object, log, 'object_tracks'), 10)
         self.create_service(Anticipate, 'anticipate',
-                            guarded(self._on_anticipate, self.get_logger(), 'anticipate'),
+                            guarded(self._on_anticipate, log, 'anticipate'),
                             callback_group=MutuallyExclusiveCallbackGroup())
-        self._timer = self.create_timer(1.0 / self.config.rate_hz, self._on_timer)
+        self._timer = self.create_timer(1.0 / self.config.rate_hz,
+                                        guarded_callback(self._on_timer, log, 'anticipation timer'))
         threading.Thread(target=self._load_model, daemon=True).start()
         self._worker = threading.Thread(target=self._work, daemon=True)
         self._worker.start()

@@ -46,7 +46,7 @@ from .pipeline import PerceptionParams, segment_geometries, segment_scene
 from .plane_clustering import PlaneClusteringParams, segment_planes_and_clusters
 from .pointcloud2 import PointCloudFormatError, cloud_to_arrays
 from .segment_conversion import segments_to_msg
-from .service_guard import guarded
+from .callback_guard import guarded, guarded_callback, guarded_parameters
 
 METHODS = {'region_growing': 'smoothness_region_growing',
            'plane_clustering': 'plane_removal_euclidean_clustering'}
@@ -146,15 +146,19 @@ class PerceptionNode(Node):
         for name, (default, description) in self._param_specs.items():
             self.declare_parameter(name, default, ParameterDescriptor(description=description))
         self.config = _config_from(self._parameter_values())
-        self.add_on_set_parameters_callback(self._on_set_parameters)
+        log = self.get_logger()
+        self.add_on_set_parameters_callback(
+            guarded_parameters(self._on_set_parameters, log, SetParametersResult))
 
         self._publisher = self.create_publisher(SegmentArray, 'segments', 10)
         self._markers = self.create_publisher(MarkerArray, 'segment_markers', 1)
-        self.create_subscription(PointCloud2, 'camera/depth/points', self._on_cloud,
+        self.create_subscription(PointCloud2, 'camera/depth/points',
+                                 guarded_callback(self._on_cloud, log, 'camera/depth/points'),
                                  qos_profile_sensor_data)
-        self.create_subscription(PoseStamped, 'camera/pose', self._on_pose, 10)
+        self.create_subscription(PoseStamped, 'camera/pose',
+                                 guarded_callback(self._on_pose, log, 'camera/pose'), 10)
         self.create_service(SegmentCloud, 'segment_cloud',
-                            guarded(self._on_segment_cloud, self.get_logger(), 'segment_cloud'),
+                            guarded(self._on_segment_cloud, log, 'segment_cloud'),
                             callback_group=MutuallyExclusiveCallbackGroup())
         self._pose = None
         self._pending = None

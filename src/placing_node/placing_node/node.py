@@ -56,7 +56,7 @@ from placing_node.cloud_models import CloudModelSettings
 from placing_node.clouds import PlacingInputError
 from placing_node.conversion import cloud_points, pose_msg
 from placing_node.ranking import PlacementModel, RankSettings, rank_and_screen, shipped_model_path
-from placing_node.service_guard import guarded
+from placing_node.callback_guard import guarded, guarded_parameters
 
 _PARAMETERS = {
     'model_path': ('', 'Trained placing model (.npz); empty: the model shipped with the package.'),
@@ -130,9 +130,11 @@ class PlacingNode(Node):
         self.config = _config_from(self._parameter_values())
         self.model = PlacementModel.load(self.config.model_path)
         self._requests = 0
-        self.add_on_set_parameters_callback(self._on_set_parameters)
+        log = self.get_logger()
+        self.add_on_set_parameters_callback(
+            guarded_parameters(self._on_set_parameters, log, SetParametersResult))
         self.create_service(PlanPlacements, 'plan_placements',
-                            guarded(self._on_plan, self.get_logger(), 'plan_placements'),
+                            guarded(self._on_plan, log, 'plan_placements'),
                             callback_group=MutuallyExclusiveCallbackGroup())
         self.get_logger().info(f'ranking placements with {self.config.model_path} '
                                f'({len(self.model.tasks)} task models)')

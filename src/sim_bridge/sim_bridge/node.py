@@ -39,7 +39,7 @@ import numpy as np
 import rclpy
 from geometry_msgs.msg import Pose, PoseStamped
 from perception_node.pointcloud2 import cloud_to_arrays
-from perception_node.service_guard import guarded
+from perception_node.callback_guard import guarded, guarded_callback, guarded_parameters
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
@@ -147,7 +147,9 @@ class SimBridgeNode(Node):
         self._info_pub = self.create_publisher(CameraInfo, 'camera/camera_info', qos_profile_sensor_data)
         self._pose_pub = self.create_publisher(PoseStamped, 'camera/pose', 10)
         self._truth_pub = self.create_publisher(SceneGroundTruth, 'sim/ground_truth', LATCHED_QOS)
-        self.create_timer(1.0 / self.config.rate_hz, self._on_timer,
+        log = self.get_logger()
+        self.create_timer(1.0 / self.config.rate_hz,
+                          guarded_callback(self._on_timer, log, 'camera timer'),
                           callback_group=MutuallyExclusiveCallbackGroup())
         services = MutuallyExclusiveCallbackGroup()
         for srv_type, name, callback in (
@@ -158,9 +160,10 @@ class SimBridgeNode(Node):
                 (RemoveObject, 'remove_object', self._on_remove_object),
                 (SetCameraPose, 'set_camera_pose', self._on_set_camera_pose),
                 (CheckPlacementStability, 'check_placement_stability', self._on_check_stability)):
-            self.create_service(srv_type, name, guarded(callback, self.get_logger(), name),
+            self.create_service(srv_type, name, guarded(callback, log, name),
                                 callback_group=services)
-        self.add_on_set_parameters_callback(self._on_set_parameters)
+        self.add_on_set_parameters_callback(
+            guarded_parameters(self._on_set_parameters, log, SetParametersResult))
         self.get_logger().info(f'publishing camera/depth/points at {self.config.rate_hz} Hz '
                                f'from {self._sim.scene_id}')
 

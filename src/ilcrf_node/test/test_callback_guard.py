@@ -1,4 +1,5 @@
-"""An unexpected exception in a service callback is answered and the node keeps serving.
+"""An unexpected exception in a service callback or the parameter check is answered and the
+node keeps serving.
 
 The node runs in this process as its ``main`` runs it and is called over DDS (loopback) by
 a client of its own context (``tests/service_testing.py``).
@@ -14,18 +15,11 @@ node_module = pytest.importorskip('ilcrf_node.node', reason='scene_interfaces is
 
 from test_node_process import _scene  # noqa: E402
 
-from ilcrf_node.service_guard import internal_error  # noqa: E402
+from ilcrf_node.callback_guard import internal_error  # noqa: E402
 
 sys.path.append(str(Path(__file__).resolve().parents[3] / 'tests'))
-from service_testing import raise_once, serve  # noqa: E402
-
-
-class _Log:
-    def __init__(self):
-        self.errors = []
-
-    def error(self, text):
-        self.errors.append(text)
+from service_testing import (INJECTED_PARAMETER_BUG, ErrorLog, injected_bug,  # noqa: E402
+                             raise_once, serve)
 
 
 def test_every_response_type_takes_the_internal_error_answer():
@@ -36,7 +30,7 @@ def test_every_response_type_takes_the_internal_error_answer():
     assert len(types) == 11
     types += [Trigger.Response, ArrangeObjects.Result, ExecutePlacements.Result]
     for response_type in types:
-        log = _Log()
+        log = ErrorLog()
         try:
             raise RuntimeError('boom')
         except RuntimeError as exc:
@@ -91,3 +85,17 @@ def test_an_unexpected_error_aborts_an_action_goal_with_the_same_message(served,
         'internal error in arrange_objects: RuntimeError: injected bug')
     assert outcomes[1].status == GoalStatus.STATUS_SUCCEEDED, outcomes[1].result.message
     action.destroy()
+
+
+def test_an_unexpected_error_in_the_parameter_check_refuses_the_change(served, monkeypatch):
+    real = node_module._check
+    monkeypatch.setattr(node_module, '_check', injected_bug)
+    refused = served.set_parameter('alpha_h', 2.5)
+    assert not refused.successful
+    assert refused.reason.startswith(INJECTED_PARAMETER_BUG), refused.reason
+    assert served.node.get_parameter('alpha_h').value == 1.0
+    monkeypatch.setattr(node_module, '_check', real)
+    assert not served.set_parameter('alpha_h', -1.0).successful   # known bad: its own reason
+    accepted = served.set_parameter('alpha_h', 2.5)
+    assert accepted.successful, accepted.reason
+    assert served.node.get_parameter('alpha_h').value == 2.5

@@ -1,4 +1,5 @@
-"""An unexpected exception in plan_placements is answered and the node keeps serving.
+"""An unexpected exception in plan_placements, or in the parameter check, is answered and the
+node keeps serving.
 
 The node runs in this process as its ``main`` runs it and is called over DDS (loopback) by
 a client of its own context (``tests/service_testing.py``).
@@ -14,7 +15,8 @@ node_module = pytest.importorskip('placing_node.node',
                                   reason='scene_interfaces not importable: source ros2_ws/env.sh')
 
 sys.path.append(str(Path(__file__).resolve().parents[3] / 'tests'))
-from service_testing import raise_once, serve  # noqa: E402
+from service_testing import (INJECTED_PARAMETER_BUG, injected_bug, raise_once,  # noqa: E402
+                             serve)
 
 
 def test_an_unexpected_error_is_answered_and_the_next_request_served(monkeypatch):
@@ -44,3 +46,18 @@ def test_an_unexpected_error_is_answered_and_the_next_request_served(monkeypatch
         again = served.call(PlanPlacements, 'plan_placements', request)
     # a full answer (each request samples candidates of its own, so the scores differ)
     assert again.success and len(again.placements) == 3, again.message
+
+
+def test_an_unexpected_error_in_the_parameter_check_refuses_the_change(monkeypatch):
+    with serve(node_module.PlacingNode) as served:
+        top_k = served.node.config.top_k
+        real = node_module._config_from
+        monkeypatch.setattr(node_module, '_config_from', injected_bug)
+        refused = served.set_parameter('top_k', top_k + 2)
+        assert not refused.successful
+        assert refused.reason.startswith(INJECTED_PARAMETER_BUG), refused.reason
+        assert served.node.get_parameter('top_k').value == top_k
+        monkeypatch.setattr(node_module, '_config_from', real)
+        accepted = served.set_parameter('top_k', top_k + 2)
+    assert accepted.successful, accepted.reason
+    assert served.node.config.top_k == top_k + 2

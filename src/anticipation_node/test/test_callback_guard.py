@@ -1,4 +1,5 @@
-"""An unexpected exception in anticipate is answered and the node keeps serving.
+"""An unexpected exception in anticipate is answered, one in the skeleton_frames callback drops
+that frame, and the node keeps running.
 
 The node runs in this process as its ``main`` runs it and is called over DDS (loopback) by
 a client of its own context (``tests/service_testing.py``).
@@ -41,3 +42,27 @@ def test_an_unexpected_error_is_answered_and_the_next_request_served(monkeypatch
         again = served.call(Anticipate, 'anticipate', request)
     assert again.success, again.message
     assert again.anticipation.futures == good.anticipation.futures   # same seed, same futures
+
+
+def test_an_unexpected_error_in_the_frame_callback_drops_that_frame_only(monkeypatch):
+    from rclpy.qos import qos_profile_sensor_data
+    from scene_interfaces.msg import ActivityAnticipation, SkeletonFrame
+
+    from anticipation_node.anticipation_conversion import arrays_to_frame
+    _, joints = arm_swing_sequence(seconds=2.0, seed=5)
+    convert = raise_once(node_module.frame_to_arrays)
+    monkeypatch.setattr(node_module, 'frame_to_arrays', convert)
+    with serve(node_module.AnticipationNode, 'rate_hz:=10.0') as served:
+        publisher = served.caller.create_publisher(SkeletonFrame, 'skeleton_frames',
+                                                   qos_profile_sensor_data)
+        sent = []
+
+        def publish():   # the next frame of the swing, 30 Hz stamps
+            k = len(sent)
+            sent.append(1)
+            publisher.publish(arrays_to_frame(10.0 + k / 30.0, joints[k % len(joints)],
+                                              person_id='p1'))
+        out = served.wait_for_message(ActivityAnticipation, 'anticipations', publish=publish,
+                                      every_s=0.03)
+    assert len(convert.calls) >= 2       # the first frame heard raised; later ones were kept
+    assert out.person_id == 'p1' and len(out.futures) == 3, out   # top_k 3
