@@ -1,5 +1,5 @@
 """Every service, subscription, timer and parameter callback of every node is wrapped by
-callback_guard.py; the packages' copies of that module are the same to the letter; and the
+callback_guard.py, and so are rclpy's own set_parameters services; the packages' copies of that module are the same to the letter; and the
 wrappers answer, drop and throttle as they say (without ROS: a fake logger and clock)."""
 from __future__ import annotations
 
@@ -54,6 +54,10 @@ def test_every_callback_of_every_node_is_wrapped():
                     and callback.func.id == wrapper), \
                 f'{pkg}/node.py line {call.lineno}: {call.func.attr} without {wrapper}(...)'
             seen[call.func.attr] += 1
+        guards = [n for n in ast.walk(tree) if isinstance(n, ast.Call)
+                  and isinstance(n.func, ast.Name) and n.func.id == 'guard_parameter_services']
+        assert len(guards) == 1 and isinstance(guards[0].args[0], ast.Name) \
+            and guards[0].args[0].id == 'self', f'{pkg}/node.py: no guard_parameter_services(self)'
     # at least the calls of today (sim_bridge creates its 7 services in one loop): the walk
     # above did find them
     assert all(seen[m] >= n for m, n in {'create_service': 6, 'create_subscription': 4,

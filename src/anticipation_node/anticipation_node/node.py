@@ -68,7 +68,8 @@ from .anticipation_conversion import (frame_to_arrays, futures_to_markers, futur
                                       s_to_stamp)
 from .data_paths import default_data_dir
 from .default_model import default_model_path, learn_default_model
-from .callback_guard import guarded, guarded_callback, guarded_parameters
+from .callback_guard import (guard_parameter_services, guarded, guarded_callback,
+                             guarded_parameters)
 from .skeleton_history import ACCEPTED, PersonHistories, history_from_frames
 
 _PARAMETERS = {
@@ -139,6 +140,7 @@ class AnticipationNode(Node):
         log = self.get_logger()
         self.add_on_set_parameters_callback(
             guarded_parameters(self._on_set_parameters, log, SetParametersResult))
+        guard_parameter_services(self, SetParametersResult)
         self.model = None
         self.model_error = 'model still loading'
         self._lock = threading.Lock()

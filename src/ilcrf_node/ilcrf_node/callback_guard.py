@@ -11,7 +11,9 @@ or a logged, dropped message, and log it with its traceback, so the node keeps r
 * :func:`guarded_callback` for ``create_subscription`` and ``create_timer``: the message
   (or timer tick) is dropped, the error logged at most once every few seconds per callback;
 * :func:`guarded_parameters` for ``add_on_set_parameters_callback``: the change is refused
-  with ``successful=False`` and ``internal error in set_parameters: ...``.
+  with ``successful=False`` and ``internal error in set_parameters: ...``;
+* :func:`guard_parameter_services` for rclpy's own ``set_parameters`` services, which end
+  the node on a parameter value of no known type before any callback of the node runs.
 
 The errors a callback already handles itself are untouched.  The module imports nothing of
 ROS (the logger and the result type are handed in).  ilcrf_node, perception_node,
@@ -162,3 +164,65 @@ def guarded_parameters(callback, logger, result_type):
                 f'internal error in set_parameters: {type(exc).__name__}: {exc}; no parameter '
                 f'was changed (please report this with the parameters)'))
     return check
+
+
+def guard_parameter_services(node, result_type):
+    """Wrap ``node``'s ``set_parameters`` and ``set_parameters_atomically`` services.
+
+    rclpy's ``ParameterService`` reads each parameter of a request with
+    ``Parameter.from_parameter_msg`` and passes on every exception but
+    ``ParameterNotDeclaredException``: a ``ParameterValue.type`` that is no parameter type
+    (99, say) raises ``ValueError`` and ends the node without an answer.  Wrapped, such a
+    parameter is answered ``successful=False`` with a reason naming the exception, and the
+    error logged with its traceback.  ``set_parameters`` still sets one parameter after
+    another, as rclpy does, so that the other parameters of the request get their own result;
+    ``set_parameters_atomically`` changes no parameter.
+
+    Parameters
+    ----------
+    node : rclpy.node.Node
+        After ``Node.__init__`` (which creates the parameter services).
+    result_type : type
+        ``rcl_interfaces.msg.SetParametersResult``.
+
+    Returns
+    -------
+    names : list of str
+        The services wrapped (empty when the node was made without parameter services).
+    """
+    logger = node.get_logger()
+    wrapped = []
+    for service in node.services:
+        name = service.service_name     # fully qualified: /<namespace>/<node>/set_parameters
+        if name.rsplit('/', 1)[-1] in ('set_parameters', 'set_parameters_atomically'):
+            service.callback = _answering(service.callback, logger, name, result_type)
+            wrapped.append(name)
+    return wrapped
+
+
+def _answering(callback, logger, service, result_type):
+    """``callback`` of a parameter service, answering what it raises (see above)."""
+    def refusal(exc):
+        logger.error(f'unexpected error in {service}:\n{traceback.format_exc().rstrip()}')
+        return result_type(successful=False, reason=(
+            f'internal error in {service}: {type(exc).__name__}: {exc}; not changed (please '
+            f'report this with the request)'))
+
+    @functools.wraps(callback)
+    def serve(request, response):
+        if not hasattr(response, 'results'):     # SetParametersAtomically: all or none
+            try:
+                return callback(request, response)
+            except Exception as exc:  # noqa: BLE001 - the executor would end the node
+                answer = type(response)()
+                answer.result = refusal(exc)
+                return answer
+        for parameter in request.parameters:     # SetParameters: one after another
+            try:
+                result = callback(type(request)(parameters=[parameter]),
+                                  type(response)()).results[0]
+            except Exception as exc:  # noqa: BLE001 - the executor would end the node
+                result = refusal(exc)
+            response.results.append(result)
+        return response
+    return serve

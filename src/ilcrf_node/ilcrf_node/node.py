@@ -54,7 +54,8 @@ from .conversions import (heatmaps_to_msgs, humans_to_markers, humans_to_msgs, p
                           request_classes, request_to_scene)
 from .errors import ArrangementError
 from .ilcrf import ILCRF
-from .callback_guard import guarded, guarded_parameters, internal_error
+from .callback_guard import (guard_parameter_services, guarded, guarded_parameters,
+                             internal_error)
 
 _PARAMETERS = {
     'model_path': ('', 'Trained ILCRF model (.npz); empty: the model shipped with the package.'),
@@ -111,6 +112,7 @@ class IlcrfNode(Node):
                 raise ValueError(reason)
         self.add_on_set_parameters_callback(
             guarded_parameters(self._on_set_parameters, self.get_logger(), SetParametersResult))
+        guard_parameter_services(self, SetParametersResult)
         self._lock = threading.Lock()
         self._model_for = None
         self._model = None

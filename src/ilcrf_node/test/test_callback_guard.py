@@ -99,3 +99,25 @@ def test_an_unexpected_error_in_the_parameter_check_refuses_the_change(served, m
     accepted = served.set_parameter('alpha_h', 2.5)
     assert accepted.successful, accepted.reason
     assert served.node.get_parameter('alpha_h').value == 2.5
+
+
+def test_a_parameter_value_of_no_known_type_is_refused_not_fatal(served):
+    """rclpy's own parameter services end the node on ParameterValue.type 99, unguarded."""
+    from rcl_interfaces.msg import Parameter as ParameterMsg, ParameterValue
+    from rcl_interfaces.srv import GetParameters, SetParameters, SetParametersAtomically
+    from rclpy.parameter import Parameter
+    bad = ParameterMsg(name='alpha_h', value=ParameterValue(type=99))
+    good = Parameter('seed', value=7).to_parameter_msg()
+    answer = served.call(SetParameters, '/ilcrf_node/set_parameters',
+                         SetParameters.Request(parameters=[bad, good]))
+    assert [r.successful for r in answer.results] == [False, True]
+    assert answer.results[0].reason.startswith(
+        'internal error in /ilcrf_node/set_parameters: ValueError: 99 is not a valid '
+        'Parameter.Type; not changed')
+    late = Parameter('seed', value=9).to_parameter_msg()
+    atomic = served.call(SetParametersAtomically, '/ilcrf_node/set_parameters_atomically',
+                         SetParametersAtomically.Request(parameters=[late, bad]))
+    assert not atomic.result.successful and 'ValueError: 99' in atomic.result.reason
+    values = served.call(GetParameters, '/ilcrf_node/get_parameters',
+                         GetParameters.Request(names=['seed', 'alpha_h'])).values
+    assert [values[0].integer_value, values[1].double_value] == [7, 1.0]   # 9 was not set

@@ -46,7 +46,8 @@ from .pipeline import PerceptionParams, segment_geometries, segment_scene
 from .plane_clustering import PlaneClusteringParams, segment_planes_and_clusters
 from .pointcloud2 import PointCloudFormatError, cloud_to_arrays
 from .segment_conversion import segments_to_msg
-from .callback_guard import guarded, guarded_callback, guarded_parameters
+from .callback_guard import (guard_parameter_services, guarded, guarded_callback,
+                             guarded_parameters)
 
 METHODS = {'region_growing': 'smoothness_region_growing',
            'plane_clustering': 'plane_removal_euclidean_clustering'}
@@ -149,6 +150,7 @@ class PerceptionNode(Node):
         log = self.get_logger()
         self.add_on_set_parameters_callback(
             guarded_parameters(self._on_set_parameters, log, SetParametersResult))
+        guard_parameter_services(self, SetParametersResult)
 
         self._publisher = self.create_publisher(SegmentArray, 'segments', 10)
         self._markers = self.create_publisher(MarkerArray, 'segment_markers', 1)

@@ -56,7 +56,7 @@ from placing_node.cloud_models import CloudModelSettings
 from placing_node.clouds import PlacingInputError
 from placing_node.conversion import cloud_points, pose_msg
 from placing_node.ranking import PlacementModel, RankSettings, rank_and_screen, shipped_model_path
-from placing_node.callback_guard import guarded, guarded_parameters
+from placing_node.callback_guard import guard_parameter_services, guarded, guarded_parameters
 
 _PARAMETERS = {
     'model_path': ('', 'Trained placing model (.npz); empty: the model shipped with the package.'),
@@ -133,6 +133,7 @@ class PlacingNode(Node):
         log = self.get_logger()
         self.add_on_set_parameters_callback(
             guarded_parameters(self._on_set_parameters, log, SetParametersResult))
+        guard_parameter_services(self, SetParametersResult)
         self.create_service(PlanPlacements, 'plan_placements',
                             guarded(self._on_plan, log, 'plan_placements'),
                             callback_group=MutuallyExclusiveCallbackGroup())

@@ -39,7 +39,8 @@ import numpy as np
 import rclpy
 from geometry_msgs.msg import Pose, PoseStamped
 from perception_node.pointcloud2 import cloud_to_arrays
-from perception_node.callback_guard import guarded, guarded_callback, guarded_parameters
+from perception_node.callback_guard import (guard_parameter_services, guarded, guarded_callback,
+                                            guarded_parameters)
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
@@ -164,6 +165,7 @@ class SimBridgeNode(Node):
                                 callback_group=services)
         self.add_on_set_parameters_callback(
             guarded_parameters(self._on_set_parameters, log, SetParametersResult))
+        guard_parameter_services(self, SetParametersResult)
         self.get_logger().info(f'publishing camera/depth/points at {self.config.rate_hz} Hz '
                                f'from {self._sim.scene_id}')
 
