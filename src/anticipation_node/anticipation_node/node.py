@@ -212,6 +212,10 @@ class AnticipationNode(Node):
             self.model_error = f'no model: {e}'
             self.get_logger().error(self.model_error)
             return
+        except Exception as e:  # noqa: BLE001 - e.g. a corrupt .npz; else 'still loading' for ever
+            self.model_error = f'no model: {type(e).__name__}: {e}'
+            self.get_logger().error(f'{self.model_error}\n{traceback.format_exc().rstrip()}')
+            return
         self.model = model
         self.get_logger().info(f'model ready (latent dim {model.n_components}, horizon up to '
                                f'{model.horizon_s:g} s)')

@@ -66,3 +66,22 @@ def test_an_unexpected_error_in_the_frame_callback_drops_that_frame_only(monkeyp
                                       every_s=0.03)
     assert len(convert.calls) >= 2       # the first frame heard raised; later ones were kept
     assert out.person_id == 'p1' and len(out.futures) == 3, out   # top_k 3
+
+
+def test_a_corrupt_model_file_is_reported_not_loading_for_ever(tmp_path):
+    """np.load raises zipfile.BadZipFile (not an OSError) on a broken archive."""
+    from scene_interfaces.srv import Anticipate
+
+    from anticipation_node.anticipation_conversion import arrays_to_frame
+    bad = tmp_path / 'broken.npz'
+    bad.write_bytes(b'PK\x03\x04' + bytes(40))
+    t, joints = arm_swing_sequence(seconds=2.0, seed=5)
+    request = Anticipate.Request(history=[arrays_to_frame(a, b) for a, b in zip(t, joints)],
+                                 horizon_s=3.0, top_k=2, seed=0)
+    with serve(node_module.AnticipationNode, f'model_path:={bad}') as served:
+        deadline = time.monotonic() + 30
+        while served.node.model_error.startswith('model still loading') and time.monotonic() < deadline:
+            time.sleep(0.1)
+        answer = served.call(Anticipate, 'anticipate', request)
+    assert not answer.success and served.node.model is None
+    assert answer.message.startswith('no model: BadZipFile: '), answer.message
