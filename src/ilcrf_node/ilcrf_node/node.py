@@ -239,6 +239,7 @@ class IlcrfNode(Node):
 
 def main(args=None):
     rclpy.init(args=args)
+    node = executor = None
     try:
         node = IlcrfNode()
         executor = MultiThreadedExecutor(num_threads=2)
@@ -249,6 +250,10 @@ def main(args=None):
     except ExternalShutdownException:
         sys.exit(1)
     finally:
+        if executor is not None:
+            executor.shutdown()
+        if node is not None:
+            node.destroy_node()
         rclpy.try_shutdown()
 
 
