@@ -301,6 +301,8 @@ class AnticipationNode(Node):
                 jobs, self._job = self._job, None
             config = self.config  # one set of parameters per batch
             for pid, poses, roots, stamp, frame in jobs:
+                if self._stop:
+                    return      # the node is being destroyed: the rest of the batch is dropped
                 try:
                     futures = self.model.anticipate(poses, roots, config.horizon_s,
                                                     top_k=config.top_k,
@@ -375,6 +377,9 @@ class AnticipationNode(Node):
         with self._job_ready:
             self._stop = True
             self._job_ready.notify()
+        # let a batch in progress finish before its publishers go (one anticipation < 1 s)
+        if self._worker is not threading.current_thread():
+            self._worker.join(timeout=5.0)
         return super().destroy_node()
 
 
