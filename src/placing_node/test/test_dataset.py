@@ -44,3 +44,16 @@ def test_gripper_places_a_box_flat_and_fails_a_plate_on_its_rim():
     on_rim = Rotation.from_euler('x', np.pi / 2).as_matrix()
     stable, _ = execute(plate, flat, on_rim, (0.0, 0.0, plate.bounds[1][0] + 0.002))
     assert not stable
+
+
+def test_the_pre_check_tries_the_next_placement_until_one_passes():
+    from placing_node.evaluation.robot import first_passing
+    tried = []
+
+    def passes(k):
+        tried.append(k)
+        return k in (5, 7)
+    assert first_passing(passes, 300) == 5 and tried == list(range(6))
+    assert first_passing(passes, 300, max_checks=5) is None      # capped before the 6th
+    assert first_passing(lambda k: False, 4) is None
+    assert first_passing(lambda k: True, 0) is None               # nothing ranked

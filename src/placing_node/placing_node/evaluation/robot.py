@@ -12,7 +12,11 @@ for 0.2 s and released; after 2 s more it must
 have stayed within the labeller's bounds (P_stability) and be in a preferred
 orientation (P_preference).  With the pre-check, each ranked placement is
 first simulated with the object models (the thesis's "w/ obj models") and
-the first one that stays is executed; R0 is its rank.
+the first one that stays is executed, trying "the placement with the next
+highest score until it would pass the test" (Sec. 7.5.6) down the whole ranked
+list (``--max-checks`` caps it); R0 is its rank, averaged over the trials in
+which one passed.  A trial in which none passes executes the top-ranked
+placement and is counted in ``no_pass_with``.
 
 ``--model PATH`` ranks with a saved model instead (the node's, e.g. the shipped
 ``models/placing_model.npz``), with ``--use own`` its task model of the pair, as
@@ -112,8 +116,27 @@ def saved_model(model, name, use):
     return own
 
 
-def run_pair(name, model, trials, rng, n_candidates=300, max_checks=30, log=print, reject_colliding=False):
-    """Table 7.3 trials of one pair ``object|area`` ranked by ``model``; P_s, P_p (%) and R0."""
+def first_passing(passes, n, max_checks=None):
+    """Index of the first of ``n`` ranked placements for which ``passes(k)`` holds.
+
+    The thesis's pre-check (Sec. 7.5.6): "if it failed the stability test, we would try the
+    placement with the next highest score until it would pass the test".  At most
+    ``max_checks`` placements are tried (None: all ``n``); None when none passes.
+    """
+    depth = n if max_checks is None else min(max_checks, n)
+    return next((k for k in range(depth) if passes(k)), None)
+
+
+def _passes(checker, ranked, k):
+    stable, colliding, _ = checker.label(ranked.rotations[k:k + 1], ranked.translations[k:k + 1])
+    return bool(stable[0] and not colliding[0])
+
+
+def run_pair(name, model, trials, rng, n_candidates=300, max_checks=None, log=print, reject_colliding=False):
+    """Table 7.3 trials of one pair ``object|area`` ranked by ``model``; P_s, P_p (%) and R0.
+
+    ``max_checks``: how many ranked placements the pre-check may simulate (None: all).
+    """
     o, a = name.split('|')
     obj, area = catalog.build_object(o), catalog.build_area(a)
     res = {'without': [], 'with': [], 'R0': []}
@@ -125,15 +148,11 @@ def run_pair(name, model, trials, rng, n_candidates=300, max_checks=30, log=prin
             for mode in ('without', 'with'):
                 pick = 0
                 if mode == 'with':
-                    pick = None
-                    for k in range(min(max_checks, len(ranked.scores))):
-                        st, col, _ = checker.label(ranked.rotations[k:k + 1], ranked.translations[k:k + 1])
-                        if st[0] and not col[0]:
-                            pick = k
-                            break
+                    pick = first_passing(lambda k: _passes(checker, ranked, k), len(ranked.scores),
+                                         max_checks)
+                    res['R0'].append(np.nan if pick is None else pick + 1)
                     if pick is None:
                         pick = 0  # nothing passed: execute the top one anyway
-                    res['R0'].append(pick + 1)
                 stable, final = execute(obj, area, ranked.rotations[pick], ranked.translations[pick])
                 pref = bool(preferred(obj, a, final[None])[0])
                 res[mode].append((stable, stable and pref))
@@ -142,9 +161,12 @@ def run_pair(name, model, trials, rng, n_candidates=300, max_checks=30, log=prin
         arr = np.array(res[mode], dtype=float)
         out[f'Ps_{mode}'] = 100 * arr[:, 0].mean()
         out[f'Pp_{mode}'] = 100 * arr[:, 1].mean()
-    out['R0_with'] = float(np.mean(res['R0']))
+    r0 = np.asarray(res['R0'])
+    out['R0_with'] = float(np.nanmean(r0)) if np.isfinite(r0).any() else float('nan')
+    out['no_pass_with'] = int(np.isnan(r0).sum())
     log(f"{name}: without check Ps {out['Ps_without']:.0f}% Pp {out['Pp_without']:.0f}%; "
-        f"with check R0 {out['R0_with']:.1f} Ps {out['Ps_with']:.0f}% Pp {out['Pp_with']:.0f}%")
+        f"with check R0 {out['R0_with']:.1f} Ps {out['Ps_with']:.0f}% Pp {out['Pp_with']:.0f}% "
+        f"(no placement passed in {out['no_pass_with']} of {trials})")
     return out
 
 
@@ -163,6 +185,9 @@ def main(argv=None):
     parser.add_argument('--model', help='rank with this saved model (.npz) instead of training from --data')
     parser.add_argument('--use', choices=('own', 'vote'), default='own',
                         help="with --model: the pair's own task model, or the vote of all tasks")
+    parser.add_argument('--max-checks', type=int, default=None, metavar='N',
+                        help='pre-check at most N ranked placements (default: all, as the thesis '
+                             'tries the next one until one passes)')
     parser.add_argument('--out', default='out/placing/robot.json')
     args = parser.parse_args(argv)
     rng = np.random.default_rng(args.seed)
@@ -186,20 +211,22 @@ def main(argv=None):
             model = saved_model(saved, name, args.use)
         else:
             model = train_model(data, names.index(name), args.scenario, max_iter, models)
-        rows.append(run_pair(name, model, trials, rng, reject_colliding=args.reject_colliding))
+        rows.append(run_pair(name, model, trials, rng, max_checks=args.max_checks,
+                             reject_colliding=args.reject_colliding))
     os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
     with open(args.out, 'w') as f:
         json.dump({'hyperparameters': HYPER, 'seed': args.seed, 'trials': trials,
                    'scenario': f'{args.model} ({args.use})' if args.model else args.scenario,
-                   'reject_colliding': args.reject_colliding, 'rows': rows}, f, indent=1)
-    print(f'\n| pair | Ps w/o check (%) | Pp w/o check (%) | R0 with check | Ps with check (%) | Pp with check (%) |')
-    print('|---|---|---|---|---|---|')
+                   'reject_colliding': args.reject_colliding, 'max_checks': args.max_checks,
+                   'rows': rows}, f, indent=1)
+    print(f'\n| pair | Ps w/o check (%) | Pp w/o check (%) | R0 with check | Ps with check (%) | Pp with check (%) | trials none passed |')
+    print('|---|---|---|---|---|---|---|')
     for r in rows:
         print(f"| {r['pair']} | {r['Ps_without']:.0f} | {r['Pp_without']:.0f} | {r['R0_with']:.1f} | "
-              f"{r['Ps_with']:.0f} | {r['Pp_with']:.0f} |")
-    m = {k: np.mean([r[k] for r in rows]) for k in rows[0] if k != 'pair'}
+              f"{r['Ps_with']:.0f} | {r['Pp_with']:.0f} | {r['no_pass_with']} |")
+    m = {k: np.nanmean([r[k] for r in rows]) for k in rows[0] if k != 'pair'}
     print(f"| average | {m['Ps_without']:.0f} | {m['Pp_without']:.0f} | {m['R0_with']:.1f} | "
-          f"{m['Ps_with']:.0f} | {m['Pp_with']:.0f} |")
+          f"{m['Ps_with']:.0f} | {m['Pp_with']:.0f} | {sum(r['no_pass_with'] for r in rows)} |")
     print(f'({len(rows)} pairs x {trials} trials in {time.time() - t0:.0f} s)')
 
 
