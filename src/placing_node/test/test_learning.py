@@ -90,3 +90,14 @@ def test_extent_normalised_caging_divides_heights_and_gaps_by_the_extent():
     np.testing.assert_allclose(gaps[0, :, 2:], raw[0, :, 2:] / 0.1)
     np.testing.assert_allclose(gaps[1, :, :2], raw[1, :, :2] / 0.1)   # rotated: x width 0.1
     np.testing.assert_allclose(gaps[1, :, 2:], raw[1, :, 2:] / 0.2)
+
+
+def test_cloud_check_summary_counts_the_stable_placements_the_collision_filter_drops():
+    from placing_node.evaluation.cloud_check import summarise
+    row = {'true_stable': [True, True, True, False, True], 'true_colliding': [False, False, False, False, True],
+           'v': {'stable': [True, False, True, False, False], 'colliding': [False, True, True, True, True],
+                 'check_s': 0.01, 'build_s': 0.1}}
+    s = summarise([row], 'v')
+    assert s['n'] == 4 and s['true_stable'] == 3                  # the truly colliding one is not counted
+    assert s['stable_dropped_by_filter'] == 2 / 3                 # rows 1 and 2 start in the cloud model
+    assert s['agreement'] == 2 / 4 and s['missed_stable_rate'] == 2 / 3

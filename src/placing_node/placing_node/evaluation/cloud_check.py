@@ -85,6 +85,8 @@ def summarise(rows, name):
             'unstable_among_cloud_stable': float(np.mean(~t[c])) if c.any() else float('nan'),
             'missed_stable_rate': float(np.mean(~c[t])) if t.any() else float('nan'),
             'cloud_colliding_rate': float(np.mean(col)),
+            # what the node's reject_colliding filter costs: truly stable placements it drops
+            'stable_dropped_by_filter': float(np.mean(col[t])) if t.any() else float('nan'),
             'median_check_s': float(np.median([r[name]['check_s'] for r in rows])),
             'max_check_s': float(np.max([r[name]['check_s'] for r in rows])),
             'median_build_s': float(np.median([r[name]['build_s'] for r in rows]))}
@@ -143,11 +145,18 @@ def main(argv=None):
                         help='placing model (.npz) of the timed requests; default: the shipped model')
     parser.add_argument('--vote', action='store_true',
                         help="rank the timed requests by the vote of all tasks (the node's known_pair_model false)")
+    parser.add_argument('--pairs', nargs='+', metavar='OBJECT|AREA', default=None,
+                        help='only these pairs (default: all 27), e.g. martini_glass|stemware_holder')
     parser.add_argument('--out', default='out/placing/cloud_check.json')
     args = parser.parse_args(argv)
     variants = {v: VARIANTS[v] for v in args.variants}
     rng = np.random.default_rng(args.seed)
     pairs = catalog.PAIRS
+    if args.pairs:
+        unknown = [p for p in args.pairs if tuple(p.split('|')) not in set(pairs)]
+        if unknown:
+            parser.error(f'--pairs: unknown pairs {unknown}; known: ' + ' '.join('|'.join(p) for p in pairs))
+        pairs = [tuple(p.split('|')) for p in args.pairs]
     n = args.per_pair
     if args.quick:
         pairs = [('plate', 'rack1'), ('mug', 'flat'), ('martini_glass', 'stemware_holder'), ('spoon', 'pen_holder')]
@@ -176,12 +185,13 @@ def main(argv=None):
 def print_summary(summary):
     """The agreement table of :func:`summarise` rows, in Markdown."""
     print('\n| variant | placements | truly stable | cloud-stable | agreement | false-stable rate | '
-          'unstable among cloud-stable | missed stable | median check (s) | worst pair check (s) | median build (s) |')
-    print('|---|---|---|---|---|---|---|---|---|---|---|')
+          'unstable among cloud-stable | missed stable | stable dropped by the collision filter | '
+          'median check (s) | worst pair check (s) | median build (s) |')
+    print('|---|---|---|---|---|---|---|---|---|---|---|---|')
     for s in summary:
         print(f"| {s['variant']} | {s['n']} | {s['true_stable']} | {s['cloud_stable']} | {s['agreement']:.3f} | "
               f"{s['false_stable_rate']:.3f} | {s['unstable_among_cloud_stable']:.3f} | {s['missed_stable_rate']:.3f} | "
-              f"{s['median_check_s']:.4f} | {s['max_check_s']:.4f} | {s['median_build_s']:.2f} |")
+              f"{s.get('stable_dropped_by_filter', float('nan')):.3f} | {s['median_check_s']:.4f} | {s['max_check_s']:.4f} | {s['median_build_s']:.2f} |")
 
 
 def print_requests(requests):
