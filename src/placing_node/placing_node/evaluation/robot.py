@@ -190,6 +190,8 @@ def main(argv=None):
                              'tries the next one until one passes)')
     parser.add_argument('--out', default='out/placing/robot.json')
     args = parser.parse_args(argv)
+    if args.max_checks is not None and args.max_checks < 1:
+        parser.error(f'--max-checks: expected >= 1, got {args.max_checks}')
     rng = np.random.default_rng(args.seed)
     trials = 2 if args.quick else args.trials
     max_iter = 500 if args.quick else args.max_iter
