@@ -45,6 +45,7 @@ from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
 from rclpy.exceptions import InvalidHandle
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
@@ -195,6 +196,10 @@ class SimBridgeNode(Node):
             # Ctrl-C while a frame was rendering: the node was destroyed under this worker
             # thread (Jazzy's MultiThreadedExecutor does not wait for running callbacks)
             return
+        except _rclpy.RCLError:
+            if not self.context.ok():
+                return  # the same, one step earlier: the context shut down, publish failed
+            raise
 
     def _publish_frame(self):
         """Render one Kinect frame and publish the cloud, the pose, images and ground truth."""

@@ -188,7 +188,8 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument('--data', required=True, help='a DEVELOPMENT data set from build_dataset')
     parser.add_argument('--seed', type=int, default=0, help='unused: tie-breaking uses seed 0')
-    parser.add_argument('--quick', action='store_true', help='rules and transfer only')
+    parser.add_argument('--quick', action='store_true',
+                        help='rules and transfer only; with --groups or --lambda-grid, 300 solver iterations')
     parser.add_argument('--max-iter', type=int, default=3000)
     parser.add_argument('--out', default='out/placing/neno_diagnosis.json')
     parser.add_argument('--lambda-grid', nargs='+', type=float, default=None, metavar='L',
@@ -199,6 +200,8 @@ def main(argv=None):
                              'extent-normalised caging features')
     args = parser.parse_args(argv)
     data = load_dataset(args.data)
+    if args.quick:
+        args.max_iter = min(args.max_iter, 300)
     if args.groups:
         with open(args.out, 'w') as f:
             json.dump({'groups': feature_groups(data, max_iter=args.max_iter)}, f, indent=1)
