@@ -47,13 +47,27 @@ def test_gripper_places_a_box_flat_and_fails_a_plate_on_its_rim():
 
 
 def test_the_pre_check_tries_the_next_placement_until_one_passes():
-    from placing_node.evaluation.robot import first_passing
+    """robot's pre-check is cloud_models.first_stable with the true models."""
+    from placing_node.cloud_models import first_stable
+    from placing_node.evaluation.robot import _TrueModelCheck
     tried = []
 
-    def passes(k):
-        tried.append(k)
-        return k in (5, 7)
-    assert first_passing(passes, 300) == 5 and tried == list(range(6))
-    assert first_passing(passes, 300, max_checks=5) is None      # capped before the 6th
+    class Labeller:   # StabilityLabeller.label's interface
+        def __init__(self, passes):
+            self.passes = passes
+
+        def label(self, rotations, translations):
+            k = int(translations[0, 0])
+            tried.append(k)
+            return np.array([self.passes(k)]), np.array([False]), None
+
+    def first_passing(passes, n, max_checks=None):
+        trans = np.column_stack([np.arange(n), np.zeros(n), np.zeros(n)]).astype(float)
+        s = first_stable(_TrueModelCheck(Labeller(passes)), np.repeat(np.eye(3)[None], n, 0),
+                         trans, 1, max_checks or max(n, 1))
+        return int(s.passed[0]) if len(s.passed) else None
+
+    assert first_passing(lambda k: k in (5, 7), 300) == 5 and tried == list(range(6))
+    assert first_passing(lambda k: k in (5, 7), 300, max_checks=5) is None      # capped before the 6th
     assert first_passing(lambda k: False, 4) is None
     assert first_passing(lambda k: True, 0) is None               # nothing ranked

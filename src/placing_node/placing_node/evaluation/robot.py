@@ -39,6 +39,7 @@ import pybullet as pb
 from scipy.spatial.transform import Rotation
 
 from placing_node import catalog
+from placing_node.cloud_models import first_stable
 from placing_node.dataset import perceive
 from placing_node.evaluation.learning import HYPER, TaskModels, choose_neno_C, fit_neno, make_learner
 from placing_node.dataset import load_dataset
@@ -116,26 +117,24 @@ def saved_model(model, name, use):
     return own
 
 
-def first_passing(passes, n, max_checks=None):
-    """Index of the first of ``n`` ranked placements for which ``passes(k)`` holds.
+class _TrueModelCheck:
+    """The checker of :func:`~placing_node.cloud_models.first_stable` with the true models."""
 
-    The thesis's pre-check (Sec. 7.5.6): "if it failed the stability test, we would try the
-    placement with the next highest score until it would pass the test".  At most
-    ``max_checks`` placements are tried (None: all ``n``); None when none passes.
-    """
-    depth = n if max_checks is None else min(max_checks, n)
-    return next((k for k in range(depth) if passes(k)), None)
+    def __init__(self, labeller):
+        self.labeller = labeller
 
-
-def _passes(checker, ranked, k):
-    stable, colliding, _ = checker.label(ranked.rotations[k:k + 1], ranked.translations[k:k + 1])
-    return bool(stable[0] and not colliding[0])
+    def check(self, rotations, translations):
+        """(stable, colliding), each (n,) bool, of :meth:`StabilityLabeller.label`."""
+        stable, colliding, _ = self.labeller.label(rotations, translations)
+        return stable, colliding
 
 
 def run_pair(name, model, trials, rng, n_candidates=300, max_checks=None, log=print, reject_colliding=False):
     """Table 7.3 trials of one pair ``object|area`` ranked by ``model``; P_s, P_p (%) and R0.
 
-    ``max_checks``: how many ranked placements the pre-check may simulate (None: all).
+    ``max_checks``: how many ranked placements the pre-check may simulate (None: all);
+    placements that start in collision with the true models are skipped without counting,
+    as :func:`~placing_node.cloud_models.first_stable` (the node's check) does.
     """
     o, a = name.split('|')
     obj, area = catalog.build_object(o), catalog.build_area(a)
@@ -148,8 +147,10 @@ def run_pair(name, model, trials, rng, n_candidates=300, max_checks=None, log=pr
             for mode in ('without', 'with'):
                 pick = 0
                 if mode == 'with':
-                    pick = first_passing(lambda k: _passes(checker, ranked, k), len(ranked.scores),
-                                         max_checks)
+                    screened = first_stable(_TrueModelCheck(checker), ranked.rotations,
+                                            ranked.translations, 1,
+                                            max_checks or len(ranked.scores))
+                    pick = int(screened.passed[0]) if len(screened.passed) else None
                     res['R0'].append(np.nan if pick is None else pick + 1)
                     if pick is None:
                         pick = 0  # nothing passed: execute the top one anyway
@@ -186,8 +187,9 @@ def main(argv=None):
     parser.add_argument('--use', choices=('own', 'vote'), default='own',
                         help="with --model: the pair's own task model, or the vote of all tasks")
     parser.add_argument('--max-checks', type=int, default=None, metavar='N',
-                        help='pre-check at most N ranked placements (default: all, as the thesis '
-                             'tries the next one until one passes)')
+                        help='pre-check (simulate) at most N ranked placements, those starting in '
+                             'collision not counted (default: all, as the thesis tries the next one '
+                             'until one passes)')
     parser.add_argument('--out', default='out/placing/robot.json')
     args = parser.parse_args(argv)
     if args.max_checks is not None and args.max_checks < 1:
