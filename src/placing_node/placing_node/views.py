@@ -19,7 +19,11 @@ FOV_H, FOV_V = np.deg2rad(57.0), np.deg2rad(43.0)
 
 @dataclass(frozen=True)
 class ViewSettings:
-    """Camera settings: image size (pixels), range (m), dropout, voxel size (m)."""
+    """Camera settings: image size (pixels), range (m), dropout, voxel size (m).
+
+    ``noise_scale`` multiplies the axial noise of :func:`kinect_sigma` (1 is the
+    Kinect; 0 gives exact depths).
+    """
 
     n_views: int = 5
     width: int = 96
@@ -29,6 +33,7 @@ class ViewSettings:
     dropout: float = 0.1
     voxel: float = 0.005
     elevations_deg: tuple = (75.0, 60.0, 50.0, 40.0, 35.0)
+    noise_scale: float = 1.0
 
 
 def kinect_sigma(depth):
@@ -101,7 +106,7 @@ def capture(world, body, center, radius, settings=ViewSettings(), rng=None):
         keep &= cos_inc > np.cos(np.deg2rad(settings.max_incidence_deg))
         keep &= rng.random(len(dirs)) > settings.dropout
         depth = rng_m[keep] * np.einsum('ij,j->i', dirs[keep], fwd)
-        noisy = rng_m[keep] + rng.normal(0.0, 1.0, keep.sum()) * kinect_sigma(depth)
+        noisy = rng_m[keep] + rng.normal(0.0, 1.0, keep.sum()) * (settings.noise_scale * kinect_sigma(depth))
         clouds.append(eye + noisy[:, None] * dirs[keep])
     pts = np.concatenate(clouds) if clouds else np.zeros((0, 3))
     return voxel_downsample(pts, settings.voxel)

@@ -71,3 +71,25 @@ def test_the_pre_check_tries_the_next_placement_until_one_passes():
     assert first_passing(lambda k: k in (5, 7), 300, max_checks=5) is None      # capped before the 6th
     assert first_passing(lambda k: False, 4) is None
     assert first_passing(lambda k: True, 0) is None               # nothing ranked
+
+
+def test_perfect_clouds_see_the_underside_exactly_and_refeaturise_the_same_placements():
+    from placing_node.evaluation.perfect_clouds import perfect_clouds, refeaturised
+    from placing_node.features import placement_features
+    box = catalog.build_area('flat')
+    clouds = perfect_clouds(['disc', 'flat'], seed=0)
+    lo, hi = box.bounds
+    flat = clouds['flat']
+    # exact depths: the top face's points lie in one plane (PyBullet's rays hit its 2 mm
+    # collision margin); the bottom face is seen too
+    inner = (np.abs(flat[:, :2]) < 0.8 * hi[:2]).all(axis=1)
+    top = flat[inner & (flat[:, 2] > hi[2] - 0.001)]
+    assert len(top) > 1000 and np.ptp(top[:, 2]) < 0.0005
+    assert (flat[:, 2] < lo[2] + 0.001).sum() > 1000
+    data = build_dataset(3, TINY, pairs=(('disc', 'flat'),))
+    again = refeaturised(data, clouds)
+    np.testing.assert_array_equal(again['y'], data['y'])
+    np.testing.assert_array_equal(again['rotations'], data['rotations'])
+    expect = placement_features(clouds['disc'], clouds['flat'], data['rotations'], data['translations'])
+    np.testing.assert_array_equal(again['X'], expect)
+    assert again['cloud_disc'] is clouds['disc']
