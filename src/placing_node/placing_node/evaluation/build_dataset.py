@@ -11,6 +11,7 @@ from dataclasses import replace
 
 import numpy as np
 
+from placing_node.candidates import CandidateSettings
 from placing_node.dataset import DatasetSettings, build_dataset
 
 
@@ -19,10 +20,16 @@ def main(argv=None):
     parser.add_argument('--seed', type=int, default=0)
     parser.add_argument('--quick', action='store_true', help='100 placements per pair and split')
     parser.add_argument('--per-split', type=int, default=900, help='placements sampled per pair and split')
+    parser.add_argument('--canonical-fraction', type=float, default=CandidateSettings().canonical_fraction,
+                        help='fraction of candidates in one of the six axis-aligned orientations (the rest '
+                             'uniformly random; a diagnostic, the data sets of docs/ use the default)')
     parser.add_argument('--out', default='out/placing/dataset.npz', help='output .npz path')
     args = parser.parse_args(argv)
+    if not 0 <= args.canonical_fraction <= 1:
+        parser.error(f'--canonical-fraction: expected [0, 1], got {args.canonical_fraction}')
     per_split = 100 if args.quick else args.per_split
-    settings = replace(DatasetSettings(), per_split=per_split)
+    settings = replace(DatasetSettings(), per_split=per_split,
+                       candidates=replace(CandidateSettings(), canonical_fraction=args.canonical_fraction))
     t0 = time.time()
     data = build_dataset(args.seed, settings, log=lambda m: print(m, flush=True))
     os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
