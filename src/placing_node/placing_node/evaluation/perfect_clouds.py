@@ -11,9 +11,11 @@ Sec. 7.4.1 from clouds with exact depths, no dropout, and six views from
 75 degrees above to 75 degrees below, so that undersides are seen
 (``--views complete``), or from the Kinect's five views from above with exact
 depths and no dropout (``--views top``, noise removed but not
-incompleteness).  Feed its
-output to :mod:`placing_node.evaluation.neno_diagnosis`; point it only at a
-DEVELOPMENT data set.
+incompleteness).  "Exact" means PyBullet's ray hits without sensor noise,
+which lie on the collision shapes' margin (about 2 mm out), as the Kinect
+clouds' do before their noise.  Feed its output to
+:mod:`placing_node.evaluation.neno_diagnosis`; point it only at a DEVELOPMENT
+data set.
 
     python -m placing_node.evaluation.perfect_clouds --data out/placing/dev300_seed1.npz \\
         --seed 1 --out out/placing/dev300_seed1_perfect.npz
