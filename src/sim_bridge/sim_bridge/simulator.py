@@ -29,6 +29,11 @@ from sim_bridge.world import (NO_INSTANCE, NO_LABEL, CameraPoseError, GroundTrut
 
 #: Scene id of the tabletop demo room (it has no scene file).
 TABLETOP_SCENE_ID = 'tabletop_demo'
+#: Object edits (adds and removes) after which the world is rebuilt from its scene. PyBullet
+#: frees the shapes of a removed body only when its client disconnects (about 9 KiB per
+#: remove and add of a two-part object), and the world keeps the instance name of every
+#: object it ever held; rebuilding bounds both (a rebuild takes about 0.05 s).
+REBUILD_AFTER_EDITS = 100
 # The tabletop demo's object names as part labels (the mug is dishware, the box a food box).
 _TABLETOP_LABELS = {'floor': 'floor', 'wall': 'wall', 'tableTop': 'tableTop',
                     'tableLeg': 'tableLeg', 'book': 'book', 'mug': 'dishware', 'box': 'food'}
@@ -99,10 +104,19 @@ class Simulator:
     textures : bool
         Procedural textures on large surfaces of generated and loaded scenes (about 15 %
         of the render time).
+    rebuild_after_edits : int >= 1
+        Rebuild the world from its scene after this many :meth:`add_object` and
+        :meth:`remove_object` calls (see ``REBUILD_AFTER_EDITS``), so that editing one scene
+        for hours does not grow the memory.
     """
 
     def __init__(self, camera_eye=(0.3, -0.3, 1.6), camera_target=(2.0, 0.0, 0.74), noise=True,
-                 seed=0, textures=True):
+                 seed=0, textures=True, rebuild_after_edits=REBUILD_AFTER_EDITS):
+        if isinstance(rebuild_after_edits, bool) or not isinstance(rebuild_after_edits, int) \
+                or rebuild_after_edits < 1:
+            raise ValueError(f'rebuild_after_edits: expected an integer >= 1, got {rebuild_after_edits!r}')
+        self.rebuild_after_edits = rebuild_after_edits
+        self._edits = 0
         self.noise = bool(noise)
         self.textures = bool(textures)
         self.seed = int(seed)
@@ -159,6 +173,22 @@ class Simulator:
         with self._lock:
             old = self._world
             self._world, self._kinect, self._scene_json, self._pose = world, kinect, scene_json, pose
+            self._edits = 0
+        old.close()
+
+    def _count_edit(self):
+        """Count an object edit; rebuild the world from its scene after ``rebuild_after_edits``.
+
+        Called with the lock held, so that no edit falls between the build and the swap. The
+        Kinect renders from the new client and keeps its noise generator; the rebuilt world is
+        the one :meth:`load` would build from the scene as edited.
+        """
+        self._edits += 1
+        if self._edits < self.rebuild_after_edits:
+            return
+        world = SceneWorld(self._world.scene, textures=self.textures)
+        old, self._world, self._edits = self._world, world, 0
+        self._kinect.client_id = world.client_id
         old.close()
 
     def load(self, scene: Scene) -> str:
@@ -260,6 +290,7 @@ class Simulator:
         with self._lock:
             self._world.add_object(item)
             self._scene_json = scene_to_json(self._world.scene)
+            self._count_edit()
         return f'added {item.id} ({item.category}) on {item.support}'
 
     def remove_object(self, object_id: str) -> str:
@@ -269,6 +300,7 @@ class Simulator:
         with self._lock:
             self._world.remove_object(object_id)
             self._scene_json = scene_to_json(self._world.scene)
+            self._count_edit()
         return f'removed {object_id}'
 
     def check_stability(self, position, quaternion, object_id=None, points=None,

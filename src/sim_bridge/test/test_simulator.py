@@ -3,6 +3,7 @@ import json
 import threading
 
 import numpy as np
+import pybullet as pb
 import pytest
 
 from sim_bridge.room_generator import generate_room
@@ -103,3 +104,63 @@ def test_capture_continues_while_a_scene_is_built(sim):
         stop.set()
         thread.join()
     assert frames and set(frames) <= {TABLETOP_SCENE_ID, 'living_room_seed4_arr0'}
+
+
+
+def _leaf_object(sim):
+    """An object of the current scene that nothing rests on, as scene-format JSON (a dict)."""
+    supports = {i.support for i in sim.scene.items}
+    leaf = next(o for o in sim.scene.objects if o.id not in supports)
+    return next(d for d in scene_to_dict(sim.scene)['objects'] if d['id'] == leaf.id)
+
+
+def _shapes_held(sim):
+    """How many collision shapes the world's PyBullet client holds (a new shape's index)."""
+    return pb.createCollisionShape(pb.GEOM_SPHERE, radius=0.01, physicsClientId=sim._world.client_id)
+
+
+def test_editing_one_scene_for_long_keeps_the_world_bounded():
+    # PyBullet keeps the shapes of a removed body until its client disconnects (about 9 KiB
+    # per remove and add of a two-part object), and the world kept the instance name of every
+    # object ever added: both grew with every edit of a scene, for as long as the node ran
+    sim = Simulator(noise=False, rebuild_after_edits=20)
+    try:
+        sim.generate('office', 3, 1)
+        leaf = _leaf_object(sim)
+        names, shapes = len(sim.capture().instance_names), _shapes_held(sim)
+        for k in range(3 * 20 + 1):
+            sim.remove_object(leaf['id'])
+            leaf = dict(leaf, id=f'{leaf["category"]}_edit{k}')
+            sim.add_object(json.dumps(leaf))
+        cap = sim.capture()
+        assert len(cap.instance_names) <= names + 20
+        assert _shapes_held(sim) <= shapes + 20 * len(leaf['parts']) + 1
+        assert sim.scene.objects[-1].id == leaf['id'] and leaf['id'] in cap.instance_names
+        # the rebuilt world is the scene as edited: seen from a camera on the edited object,
+        # depth and labels are those of a world loaded afresh from the scene
+        centre = np.asarray(leaf['position'])
+        fresh = Simulator(noise=False)
+        try:
+            fresh.load_json(sim.scene_json)
+            for yaw in np.linspace(0.0, 2.0 * np.pi, 8, endpoint=False):   # a view the room allows
+                eye = centre + (1.0 * np.cos(yaw), 1.0 * np.sin(yaw), 0.8)
+                try:
+                    sim.move_camera(eye, centre)
+                    break
+                except CameraPoseError:
+                    continue
+            fresh.move_camera(eye, centre)
+            ours, theirs = sim.capture(), fresh.capture()
+            assert np.array_equal(ours.frame.depth, theirs.frame.depth, equal_nan=True)
+            assert np.array_equal(ours.truth.labels, theirs.truth.labels)
+            seen = {ours.instance_names[i] for i in np.unique(ours.truth.instances) if i >= 0}
+            assert leaf['id'] in seen
+        finally:
+            fresh.close()
+    finally:
+        sim.close()
+
+
+def test_rebuild_after_edits_is_checked():
+    with pytest.raises(ValueError, match='rebuild_after_edits: expected an integer >= 1'):
+        Simulator(rebuild_after_edits=0)
