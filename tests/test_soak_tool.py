@@ -85,6 +85,15 @@ class _Seq:
         self.joints = np.zeros((len(frames), 15, 3))
 
 
+def test_edit_target_is_an_object_nothing_rests_on():
+    scene = {'furniture': [{'id': 'desk_0', 'support': 'floor'}],
+             'objects': [{'id': 'book_0', 'support': 'desk_0'}, {'id': 'mug_0', 'support': 'book_0'}]}
+    target = soak.edit_target(json.dumps(scene))
+    assert target['id'] == 'mug_0' and json.loads(target['json'])['support'] == 'book_0'
+    assert not target['removed']
+    assert soak.edit_target(json.dumps(dict(scene, objects=[]))) == {}
+
+
 def test_skeleton_stream_plays_each_sequence_at_its_frame_times_and_loops():
     stream = soak.SkeletonStream([_Seq('s01_e01', [0, 15, 30]), _Seq('s02_e01', [3, 33])],
                                  history_s=2.0)
@@ -110,7 +119,7 @@ def test_a_short_soak_drives_every_node_and_stops_them_cleanly(installed_workspa
     out = tmp_path / 'soak.json'
     run = subprocess.run(
         [sys.executable, str(WORKSPACE / 'tools' / 'soak.py'), '--duration', '20', '--interval', '5',
-         '--place-every', '2', '--anticipate-every', '2', '--arrange-every', '8',
+         '--place-every', '2', '--anticipate-every', '2', '--arrange-every', '8', '--edit-every', '1',
          '--seed', '0', '--out', str(out)],
         cwd=REPO, capture_output=True, text=True, timeout=240,
         env=dict(os.environ, OPENBLAS_NUM_THREADS='1'))
@@ -122,6 +131,8 @@ def test_a_short_soak_drives_every_node_and_stops_them_cleanly(installed_workspa
     placing = record['calls']['plan_placements']
     assert placing['bad_sent'] >= 1 and placing['bad_refused'] == placing['bad_sent']
     assert record['calls']['generate_scene']['ok'] >= 1
+    edits = [record['calls'][name] for name in ('remove_object', 'add_object')]
+    assert edits[0]['ok'] >= 1 and all(e['error'] == 0 for e in edits), edits
     assert record['topics'].get('segments', 0) >= 1
     if not record['notes']:   # the UTKinect data is there
         assert record['calls']['anticipate']['ok'] >= 1 and record['topics']['skeleton_frames'] > 0

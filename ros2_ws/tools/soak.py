@@ -60,7 +60,8 @@ TOOLS = Path(__file__).resolve().parent
 WORKSPACE = TOOLS.parent
 NODES = ('sim_bridge', 'perception_node', 'ilcrf_node', 'anticipation_node', 'placing_node')
 # which node answers each service the driver calls
-SERVICE_NODE = {'generate_scene': 'sim_bridge', 'arrange_objects': 'ilcrf_node',
+SERVICE_NODE = {'generate_scene': 'sim_bridge', 'remove_object': 'sim_bridge', 'add_object': 'sim_bridge',
+                'arrange_objects': 'ilcrf_node',
                 'arrange_objects action': 'ilcrf_node', 'anticipate': 'anticipation_node',
                 'plan_placements': 'placing_node'}
 ROOM_TYPES = ('office', 'kitchen', 'living_room', 'bedroom')
@@ -294,6 +295,19 @@ class SkeletonStream:
         return out
 
 
+def edit_target(scene_json: str) -> dict:
+    """The first object of a scene (JSON) that nothing rests on: ``{'id', 'json', 'removed'}``.
+
+    Empty if every object carries another (or there are none).
+    """
+    scene = json.loads(scene_json)
+    supports = {item['support'] for item in scene['furniture'] + scene['objects']}
+    for obj in scene['objects']:
+        if obj['id'] not in supports:
+            return {'id': obj['id'], 'json': json.dumps(obj), 'removed': False}
+    return {}
+
+
 def _subsample(points, rng, keep: float = 0.9):
     """A random ``keep`` fraction of the rows of points (n, 3): each request's cloud is new."""
     return points[rng.random(len(points)) < keep]
@@ -355,7 +369,8 @@ def run(opts) -> int:
     from rclpy.qos import qos_profile_sensor_data
     from scene_interfaces.action import ArrangeObjects as ArrangeObjectsAction
     from scene_interfaces.msg import ActivityAnticipation, PlacingItem, SegmentArray, SkeletonFrame
-    from scene_interfaces.srv import Anticipate, ArrangeObjects, GenerateScene, PlanPlacements
+    from scene_interfaces.srv import (AddObject, Anticipate, ArrangeObjects, GenerateScene, PlanPlacements,
+                                      RemoveObject)
     from sensor_msgs.msg import CameraInfo
     from anticipation_node.anticipation_conversion import arrays_to_frame
     from anticipation_node.data_paths import default_data_dir
@@ -391,6 +406,8 @@ def run(opts) -> int:
                                  lambda _m: topics.update(['anticipations']), 10)
         skeletons = node.create_publisher(SkeletonFrame, '/skeleton_frames', qos_profile_sensor_data)
         clients = {'generate_scene': node.create_client(GenerateScene, '/generate_scene'),
+                   'remove_object': node.create_client(RemoveObject, '/remove_object'),
+                   'add_object': node.create_client(AddObject, '/add_object'),
                    'arrange_objects': node.create_client(ArrangeObjects, '/arrange_objects'),
                    'anticipate': node.create_client(Anticipate, '/anticipate'),
                    'plan_placements': node.create_client(PlanPlacements, '/plan_placements')}
@@ -419,9 +436,11 @@ def run(opts) -> int:
 
         stream = SkeletonStream(sequences) if sequences else None
         pending = {}        # service -> (ServiceCall or ActionCall, sent at, bad?)
-        next_at = {'anticipate': 0.0, 'plan_placements': 1.0, 'generate_scene': 2.0}
+        next_at = {'anticipate': 0.0, 'plan_placements': 1.0, 'generate_scene': 2.0,
+                   'edit': 0.0 if opts.edit_every > 0 else math.inf}
         counters = Counter()
         arrange_room = []   # the generated room waiting for arrange_objects: (room type, scene json)
+        edit = {}           # the object of the current room that is removed and added again
         start = time.monotonic()
         next_sample = start
 
@@ -486,6 +505,7 @@ def run(opts) -> int:
                         s.messages[answer.message[:100]] += 1
                     if name == 'generate_scene' and answer.success:
                         arrange_room.append((answer.scene_id, answer.scene_json))
+                        edit = edit_target(answer.scene_json)
                 elif time.monotonic() - sent > opts.call_timeout:
                     del pending[name]
                     call.abandon()
@@ -519,6 +539,14 @@ def run(opts) -> int:
                     send('generate_scene', GenerateScene.Request(
                         room_type=room_type, seed=int(rng['generate_scene'].integers(0, 10_000)), arrangement=0))
                     next_at['generate_scene'] = t + opts.arrange_every
+            if edit and t >= next_at['edit'] and not {'generate_scene', 'remove_object',
+                                                         'add_object'} & set(pending):
+                if edit['removed']:
+                    send('add_object', AddObject.Request(object_json=edit['json']))
+                else:
+                    send('remove_object', RemoveObject.Request(object_id=edit['id']))
+                edit['removed'] = not edit['removed']
+                next_at['edit'] = t + opts.edit_every
             rclpy.spin_once(node, timeout_sec=0.02)
         for name, (call, _sent, _bad) in pending.items():   # still running at the end: not counted
             call.abandon()
@@ -543,7 +571,7 @@ def run(opts) -> int:
     record = {'duration_s': opts.duration, 'interval_s': opts.interval, 'seed': opts.seed,
               'rate_hz': opts.rate_hz, 'launch_file': str(opts.launch_file), 'log': str(opts.log),
               'periods_s': {'anticipate': opts.anticipate_every, 'plan_placements': opts.place_every,
-                            'arrange': opts.arrange_every},
+                            'arrange': opts.arrange_every, 'edit': opts.edit_every},
               'samples': samples, 'calls': calls, 'topics': dict(topics), 'summary': summaries,
               'ended': ended, 'notes': notes, 'problems': problems}
     opts.out.parent.mkdir(parents=True, exist_ok=True)
@@ -576,6 +604,9 @@ def main(argv=None) -> int:
     parser.add_argument('--place-every', type=float, default=6.0, help='s between plan_placements calls')
     parser.add_argument('--arrange-every', type=float, default=20.0,
                         help='s between generate_scene + arrange_objects')
+    parser.add_argument('--edit-every', type=float, default=2.0,
+                        help='s between scene edits (remove_object, then add_object of the same object, '
+                             'in the current room); 0: none')
     parser.add_argument('--call-timeout', type=float, default=120.0,
                         help='s after which a call counts as unanswered')
     parser.add_argument('--startup-timeout', type=float, default=120.0,
@@ -585,7 +616,9 @@ def main(argv=None) -> int:
                  'call_timeout', 'startup_timeout', 'rate_hz'):
         value = getattr(opts, name)
         if not (math.isfinite(value) and value > 0):
-            parser.error(f'--{name.replace("_", "-")}: expected a positive number of seconds, got {value}')
+            parser.error(f'--{name.replace("_", "-")}: expected a positive number, got {value}')
+    if not (math.isfinite(opts.edit_every) and opts.edit_every >= 0):
+        parser.error(f'--edit-every: expected seconds >= 0, got {opts.edit_every}')
     if opts.log is None:
         opts.log = opts.out.with_suffix('.log')
     try:
