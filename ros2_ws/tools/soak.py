@@ -11,8 +11,8 @@ way a user would:
 - ``anticipation_node`` hears a continuous stream of real UTKinect skeletons
   on ``skeleton_frames`` (every sequence in turn, at its own frame times, a
   new ``person_id`` per pass; skipped, and said so, without the shared data;
-  the ``anticipations`` it publishes are counted), and ``anticipate`` is called every ``--anticipate-every`` s with the last
-  2 s of that stream;
+  the ``anticipations`` it publishes are counted), and ``anticipate`` is
+  called every ``--anticipate-every`` s with the last 2 s of that stream;
 - ``placing_node``'s ``plan_placements`` with ``check_stability`` is called
   every ``--place-every`` s with simulated-Kinect clouds of object/area pairs
   of the thesis's data set taken in turn; one request in five (the second, the
@@ -23,6 +23,8 @@ way a user would:
   shows it) and ``ilcrf_node`` arranges objects in it, through the
   ``arrange_objects`` service and the ``arrange_objects`` action (feedback
   after every Gibbs sweep, counted) in turn;
+- every ``--edit-every`` s an object of the current room that nothing rests on
+  is removed (``remove_object``), and the next time added again (``add_object``);
 - every ``--interval`` s each node process's RSS (``VmRSS``), thread count
   (``/proc/<pid>/status``) and open file descriptors (``/proc/<pid>/fd``) are
   sampled.
@@ -31,11 +33,13 @@ Every service call is timed.  At the end every node is stopped through the
 runner (SIGTERM: SIGINT to the nodes, then SIGTERM, then SIGKILL after grace
 periods), the record is written to ``--out`` (JSON) and a Markdown table per
 node is printed.  The exit code is 0 if every node lived to the end and
-stopped cleanly, every bad request was refused and no call went unanswered.
+stopped cleanly, every bad request was refused and no call went unanswered,
+1 otherwise (the table is printed all the same), 2 if the graph did not come
+up within ``--startup-timeout``.
 
 Usage (from the repository root)::
 
-    source ros2_ws/env.sh && export ROS_DOMAIN_ID=81
+    source ros2_ws/env.sh && export ROS_DOMAIN_ID=81    # a domain of your own
     OPENBLAS_NUM_THREADS=1 nice -n 10 python ros2_ws/tools/soak.py \\
         --duration 900 --interval 30 --seed 0 --out out/soak.json
 """
@@ -358,6 +362,8 @@ class ActionCall:
 
 @dataclass
 class _Refusal:
+    """A refusal in the shape of a response (a rejected goal has no result)."""
+
     message: str
     success: bool = False
 
