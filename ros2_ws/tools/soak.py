@@ -368,6 +368,57 @@ class _Refusal:
     success: bool = False
 
 
+def _wait_until_ready(node, graph, clients, action, opts) -> dict:
+    """Spin until every node has started, every service and the action server are there (the
+    anticipation model loaded); the node pids. RuntimeError after ``opts.startup_timeout`` s."""
+    import rclpy
+
+    ready_by = time.monotonic() + opts.startup_timeout
+    pids = {}
+
+    def all_ready():
+        return (set(pids) == set(NODES) and action.server_is_ready()
+                and all(c.service_is_ready() for c in clients.values()))
+
+    while time.monotonic() < ready_by and not all_ready():
+        rclpy.spin_once(node, timeout_sec=0.2)
+        pids = graph.pids()
+        if graph.process.poll() is not None:
+            raise RuntimeError(f'the launch runner ended during start-up; see {opts.log}')
+    if not all_ready():
+        missing = [n for n, c in clients.items() if not c.service_is_ready()]
+        missing += [] if action.server_is_ready() else ['arrange_objects action']
+        raise RuntimeError(f'graph not ready after {opts.startup_timeout:g} s (nodes {sorted(pids)}, '
+                           f'services missing {missing}); see {opts.log}')
+    return pids
+
+
+def _collect_answers(pending, stats, call_timeout) -> list:
+    """Count the answers and time-outs of the ``pending`` calls (removing them); the successful
+    ``generate_scene`` answers, whose rooms are arranged and edited next."""
+    rooms = []
+    for name, (call, sent, bad) in list(pending.items()):
+        s = stats[name]
+        answer = call.answer()
+        if answer is not None:
+            del pending[name]
+            s.latencies_s.append(time.monotonic() - sent)
+            if answer.success:
+                s.ok += 1
+                s.bad_accepted += bad
+            else:
+                s.error += 1
+                s.bad_refused += bad
+                s.messages[answer.message[:100]] += 1
+            if name == 'generate_scene' and answer.success:
+                rooms.append(answer)
+        elif time.monotonic() - sent > call_timeout:
+            del pending[name]
+            call.abandon()
+            s.timeout += 1
+    return rooms
+
+
 def run(opts) -> int:
     """Start the graph, drive it for opts.duration s, stop it, write and print the record."""
     import rclpy
@@ -421,23 +472,7 @@ def run(opts) -> int:
         if not sequences:
             del clients['anticipate']
 
-        # ready: every node started, every service there, the anticipation model loaded
-        ready_by = time.monotonic() + opts.startup_timeout
-        pids = {}
-        def all_ready():
-            return (set(pids) == set(NODES) and arrange_action.server_is_ready()
-                    and all(c.service_is_ready() for c in clients.values()))
-
-        while time.monotonic() < ready_by and not all_ready():
-            rclpy.spin_once(node, timeout_sec=0.2)
-            pids = graph.pids()
-            if graph.process.poll() is not None:
-                raise RuntimeError(f'the launch runner ended during start-up; see {opts.log}')
-        if not all_ready():
-            missing = [n for n, c in clients.items() if not c.service_is_ready()]
-            missing += [] if arrange_action.server_is_ready() else ['arrange_objects action']
-            raise RuntimeError(f'graph not ready after {opts.startup_timeout:g} s (nodes {sorted(pids)}, '
-                               f'services missing {missing}); see {opts.log}')
+        pids = _wait_until_ready(node, graph, clients, arrange_action, opts)
         print(f'soak: graph up, pids {pids}; driving it for {opts.duration:g} s', flush=True)
 
         stream = SkeletonStream(sequences) if sequences else None
@@ -445,7 +480,7 @@ def run(opts) -> int:
         next_at = {'anticipate': 0.0, 'plan_placements': 1.0, 'generate_scene': 2.0,
                    'edit': 0.0 if opts.edit_every > 0 else math.inf}
         counters = Counter()
-        arrange_room = []   # the generated room waiting for arrange_objects: (room type, scene json)
+        arrange_room = []   # the generated room waiting for arrange_objects: (scene id, scene json)
         edit = {}           # the object of the current room that is removed and added again
         start = time.monotonic()
         next_sample = start
@@ -495,27 +530,9 @@ def run(opts) -> int:
                 for stamp, joints, person in stream.due(wall):
                     skeletons.publish(arrays_to_frame(stamp, joints, person_id=person))
                     topics['skeleton_frames'] += 1
-            # answers and time-outs
-            for name, (call, sent, bad) in list(pending.items()):
-                s = stats[name]
-                answer = call.answer()
-                if answer is not None:
-                    del pending[name]
-                    s.latencies_s.append(time.monotonic() - sent)
-                    if answer.success:
-                        s.ok += 1
-                        s.bad_accepted += bad
-                    else:
-                        s.error += 1
-                        s.bad_refused += bad
-                        s.messages[answer.message[:100]] += 1
-                    if name == 'generate_scene' and answer.success:
-                        arrange_room.append((answer.scene_id, answer.scene_json))
-                        edit = edit_target(answer.scene_json)
-                elif time.monotonic() - sent > opts.call_timeout:
-                    del pending[name]
-                    call.abandon()
-                    s.timeout += 1
+            for answer in _collect_answers(pending, stats, opts.call_timeout):
+                arrange_room.append((answer.scene_id, answer.scene_json))   # a generated room
+                edit = edit_target(answer.scene_json)
             # new requests, each service one at a time, every so many seconds
             t = time.monotonic() - start
             if stream is not None and 'anticipate' not in pending and t >= next_at['anticipate'] \
@@ -563,6 +580,11 @@ def run(opts) -> int:
         rclpy.try_shutdown()
         ended = graph.stop()
 
+    return _report(opts, samples, stats, topics, ended, notes)
+
+
+def _report(opts, samples, stats, topics, ended, notes) -> int:
+    """Summarise a finished run, write its JSON record and print its tables; the exit code."""
     calls = {name: stats[name].as_dict() for name in SERVICE_NODE}
     summaries = {name: node_summary(samples[name],
                                     [calls[s] for s, n in SERVICE_NODE.items() if n == name])
