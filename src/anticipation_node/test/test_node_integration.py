@@ -283,5 +283,17 @@ def test_node_anticipates_over_dds_and_survives_bad_input(client, node_process):
     # best effort may lose a few of p2's bad frames, but not all of them
     words = ("skeleton frames dropped: ", "of 'p2' (", "of 'p_mm' (implausible)",
              "unknown object class 'spaceship'", f'more than {MAX_PEOPLE} people: forgot')
-    assert spin_until(lambda: all(w in log.read_text() for w in words), executor, 15.0), \
-        log.read_text()
+
+    def all_said():
+        return all(w in log.read_text() for w in words)
+
+    # under load, best effort may deliver fewer than MAX_PEOPLE of the crowd: until the node
+    # says it forgot someone, a new crowd of two frames each follows (at most three more)
+    for extra in range(1, 4):
+        if spin_until(all_said, executor, 6.0):
+            break
+        for k in range(2 * MAX_PEOPLE):
+            for a, b in zip(t[:2], J[:2]):
+                pub.publish(arrays_to_frame(a, b, person_id=f'crowd{extra}_{k}'))
+            spin_until(lambda: False, executor, 1 / 30, step_s=0.01)
+    assert spin_until(all_said, executor, 15.0), log.read_text()

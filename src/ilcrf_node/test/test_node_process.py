@@ -155,10 +155,28 @@ def test_arrange_objects_action_gives_feedback_every_sweep_and_cancels(node_proc
             assert future.done(), f'no answer within {timeout} s'
             return future.result()
 
-        feedback = []
+        def send_goal(goal, timeout=60, resend_s=10):
+            """The goal's handle and its feedback, received in a list of its own.
+
+            A goal unanswered after ``resend_s`` is sent again: the first response can be
+            lost to the discovery race (the server sees the client before the client's reader
+            is matched). A lost goal may still run, so each send has its own feedback list.
+            """
+            deadline = time.monotonic() + timeout
+            while True:
+                received = []
+                future = client.send_goal_async(goal, feedback_callback=received.append)
+                until = min(deadline, time.monotonic() + resend_s)
+                while not future.done() and time.monotonic() < until:
+                    rclpy.spin_once(node, timeout_sec=0.1)
+                if future.done() or time.monotonic() >= deadline:
+                    break
+            assert future.done(), f'no goal response within {timeout} s'
+            return future.result(), received
+
         goal = ArrangeObjectsAction.Goal(scene_json=json.dumps(_scene()),
                                          object_classes=['monitor', 'keyboard'], seed=2)
-        handle = spin_until(client.send_goal_async(goal, feedback_callback=feedback.append))
+        handle, feedback = send_goal(goal)
         assert handle.accepted
         result = spin_until(handle.get_result_async()).result
         assert result.success, result.message
@@ -169,19 +187,18 @@ def test_arrange_objects_action_gives_feedback_every_sweep_and_cancels(node_proc
 
         # A bad goal is aborted with the reason.
         from action_msgs.msg import GoalStatus
-        handle = spin_until(client.send_goal_async(ArrangeObjectsAction.Goal(
-            scene_json=json.dumps(_scene()), object_classes=['monitor'], counts=[1000])))
+        handle, _ = send_goal(ArrangeObjectsAction.Goal(
+            scene_json=json.dumps(_scene()), object_classes=['monitor'], counts=[1000]))
         outcome = spin_until(handle.get_result_async())
         assert outcome.status == GoalStatus.STATUS_ABORTED
         assert not outcome.result.success and '1000 object instances' in outcome.result.message
 
         # A goal cancelled after its first feedback ends cancelled, between two sweeps.
-        first = []
         many = ArrangeObjectsAction.Goal(scene_json=json.dumps(_scene()), seed=3,
                                          object_classes=['monitor', 'keyboard', 'mouse', 'book',
                                                          'pen', 'phone', 'desk_light', 'laptop'],
                                          counts=[1, 1, 1, 3, 2, 1, 1, 1])
-        handle = spin_until(client.send_goal_async(many, feedback_callback=first.append))
+        handle, first = send_goal(many)
         deadline = time.monotonic() + 60
         while not first and time.monotonic() < deadline:
             rclpy.spin_once(node, timeout_sec=0.05)
