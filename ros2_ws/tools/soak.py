@@ -255,13 +255,8 @@ class Graph:
 
 def _perceived_pairs(seed: int):
     """Simulated-Kinect clouds (n, 3) m of each PLACING_PAIRS object and area, by name."""
-    from placing_node import catalog
-    from placing_node.dataset import perceive
-    rng = np.random.default_rng([seed, 1])
-    names = sorted({o for o, _ in PLACING_PAIRS}), sorted({a for _, a in PLACING_PAIRS})
-    clouds = {n: perceive(catalog.build_object(n), rng) for n in names[0]}
-    clouds.update({n: perceive(catalog.build_area(n), rng) for n in names[1]})
-    return clouds
+    from placing_node.dataset import perceive_all
+    return perceive_all(np.random.default_rng([seed, 1]), pairs=PLACING_PAIRS)
 
 
 class SkeletonStream:

@@ -77,7 +77,7 @@ def test_perfect_clouds_see_the_underside_exactly_and_refeaturise_the_same_place
     from placing_node.evaluation.perfect_clouds import perfect_clouds, refeaturised
     from placing_node.features import placement_features
     box = catalog.build_area('flat')
-    clouds = perfect_clouds(['disc', 'flat'], seed=0)
+    clouds = perfect_clouds([('disc', 'flat')], seed=0)
     lo, hi = box.bounds
     flat = clouds['flat']
     # exact depths: the top face's points lie in one plane (PyBullet's rays hit its 2 mm

@@ -26,8 +26,7 @@ import time
 
 import numpy as np
 
-from placing_node import catalog
-from placing_node.dataset import load_dataset, perceive
+from placing_node.dataset import load_dataset, perceive_all
 from placing_node.features import FeatureSettings, placement_features
 from placing_node.views import ViewSettings
 
@@ -38,25 +37,20 @@ EXACT_TOP_VIEWS = ViewSettings(dropout=0.0, noise_scale=0.0)
 VIEWS = {'complete': PERFECT_VIEWS, 'top': EXACT_TOP_VIEWS}
 
 
-def perfect_clouds(names, seed, settings=PERFECT_VIEWS):
-    """Exact, complete clouds of the named objects and areas, in their model frames.
+def perfect_clouds(pairs, seed, settings=PERFECT_VIEWS):
+    """Exact, complete clouds of the objects and areas of ``pairs``, in their model frames.
 
     Parameters
     ----------
-    names : iterable of str, object or area names of :mod:`placing_node.catalog`
+    pairs : sequence of (object, area) names of :mod:`placing_node.catalog`
     seed : int, seeds the view azimuths
     settings : ViewSettings
 
     Returns
     -------
-    dict name -> (n, 3) float64, metres
+    dict name -> (n, 3) float64, metres (:func:`placing_node.dataset.perceive_all`)
     """
-    rng = np.random.default_rng(seed)
-    out = {}
-    for name in names:
-        model = catalog.build_object(name) if name in catalog.OBJECT_BUILDERS else catalog.build_area(name)
-        out[name] = perceive(model, rng, settings)
-    return out
+    return perceive_all(np.random.default_rng(seed), settings, pairs)
 
 
 def refeaturised(data, clouds, settings=FeatureSettings()):
@@ -93,10 +87,10 @@ def main(argv=None):
     parser.add_argument('--out', required=True, help='output .npz path')
     args = parser.parse_args(argv)
     data = load_dataset(args.data)
-    names = sorted({part for n in data['pair_names'] for part in str(n).split('|')})
+    pairs = [tuple(str(n).split('|')) for n in data['pair_names']]
     t0 = time.perf_counter()
-    clouds = perfect_clouds(names, args.seed, VIEWS[args.views])
-    for name in names:
+    clouds = perfect_clouds(pairs, args.seed, VIEWS[args.views])
+    for name in sorted(clouds):
         print(f'{name:>16s}: {len(data[f"cloud_{name}"]):5d} Kinect points -> {len(clouds[name]):5d} exact')
     out = refeaturised(data, clouds)
     np.savez_compressed(args.out, **out)
