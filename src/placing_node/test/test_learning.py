@@ -73,6 +73,22 @@ def test_neno_diagnosis_transfer_and_options_on_a_small_problem():
     np.testing.assert_allclose(z.mean(axis=0), 0.0, atol=1e-12)
 
 
+def test_neno_diagnosis_regimes_vote_with_the_tasks_each_regime_allows():
+    from placing_node.evaluation.neno_diagnosis import REGIMES, regimes
+    data = _data()
+    data['stable'] = data['y'] | (data['X'][:, 1] > 1.0)
+    names = list(data['pair_names'])
+    voters = {k: [q for q in range(9) if rule(names, q, 0)] for k, rule in REGIMES.items()}
+    assert voters == {'SESO (own task)': [0], 'same object, other areas': [1, 2],
+                      'other objects, same area': [3, 6], 'every other task': list(range(1, 9)),
+                      'NENO': [4, 5, 7, 8]}
+    out = regimes(data)
+    assert out['pairs'] == names and [r['regime'] for r in out['rows']] == list(REGIMES)
+    # the label depends on the same feature in every task, so every regime transfers
+    assert all(0.7 < r['AUC'] <= 1.0 and 0.5 < r['AUC stable (stability-trained)'] <= 1.0
+               for r in out['rows'])
+
+
 def test_extent_normalised_caging_divides_heights_and_gaps_by_the_extent():
     from placing_node.evaluation.neno_diagnosis import extent_normalised_caging
     rng = np.random.default_rng(3)

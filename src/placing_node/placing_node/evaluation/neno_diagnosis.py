@@ -12,6 +12,12 @@ scored on; it reads test splits, so it must never be pointed at those.
   trained on the stability label, and on the thesis's label (stable and
   preferred), scored by AUC against stability, against preference among the
   stable placements, and against the label.
+* ``regimes`` (``--regimes``): the single SVMs of ``transfer`` voting under
+  five training regimes for each test pair -- its own task (SESO), the same
+  object in other areas, other objects in the same area, every other task,
+  and NENO -- scored on the pairs every regime can score: whether it is the
+  new object, the new area or both that stops stability and the label from
+  carrying over (single SVMs at C = 0.01 and 0.1).
 * ``options``: NENO learners with one option changed at a time (C, class
   weights, per-task feature scaling), scored by R0, P@5, AUC and the AUCs
   against the stability and the preference labels alone.
@@ -65,16 +71,33 @@ def rule_agreement(data):
     return out
 
 
+REGIMES = {
+    'SESO (own task)': lambda names, q, p: q == p,
+    'same object, other areas': lambda names, q, p: (
+        names[q].split('|')[0] == names[p].split('|')[0] and q != p),
+    'other objects, same area': lambda names, q, p: (
+        names[q].split('|')[1] == names[p].split('|')[1] and q != p),
+    'every other task': lambda names, q, p: q != p,
+    'NENO': _disjoint,
+}
+
+
+def _single_svms(data, label, C):
+    """{pair: LinearSVM on its training split for ``label``} for pairs with both classes."""
+    models = {}
+    for q in range(len(data['pair_names'])):
+        tr = (data['pair'] == q) & (data['split'] == 0)
+        if data[label][tr].any() and (~data[label][tr]).any():
+            models[q] = LinearSVM(C=C).fit(data['X'][tr], data[label][tr])
+    return models
+
+
 def transfer(data, C=0.01):
     """Mean AUCs of NENO voting over single SVMs trained on each label; {label: {target: AUC}}."""
     names = list(data['pair_names'])
     out = {}
     for label in ('stable', 'y'):
-        models = {}
-        for q in range(len(names)):
-            tr = (data['pair'] == q) & (data['split'] == 0)
-            if data[label][tr].any() and (~data[label][tr]).any():
-                models[q] = LinearSVM(C=C).fit(data['X'][tr], data[label][tr])
+        models = _single_svms(data, label, C)
         res = {'stable': [], 'preferred among stable': [], 'y': []}
         for p in range(len(names)):
             te = (data['pair'] == p) & (data['split'] == 1)
@@ -86,6 +109,42 @@ def transfer(data, C=0.01):
             res['y'].append(_auc_or_nan(s, data['y'][te]))
         out[label] = {k: float(np.nanmean(v)) for k, v in res.items()}
     return out
+
+
+def regimes(data, C=0.01):
+    """NENO-style voting of single SVMs under each training regime of ``REGIMES``.
+
+    For every test pair with a test positive and a voter in every regime, the
+    SVMs trained on the stability label are scored by AUC against stability,
+    and those trained on the thesis's label (stable and preferred) by R0, P@5
+    and AUC against it.
+
+    Returns
+    -------
+    dict: 'pairs' (names of the scored pairs) and 'rows', one dict per regime
+    with the mean 'AUC stable (stability-trained)', 'R0', 'P@5', 'AUC'.
+    """
+    names = list(data['pair_names'])
+    models = {label: _single_svms(data, label, C) for label in ('stable', 'y')}
+    scored = [p for p in range(len(names))
+              if data['y'][(data['pair'] == p) & (data['split'] == 1)].any()
+              and all(any(rule(names, q, p) for q in models[label])
+                      for rule in REGIMES.values() for label in models)]
+    rows = []
+    for regime, rule in REGIMES.items():
+        res = []
+        for p in scored:
+            te = (data['pair'] == p) & (data['split'] == 1)
+            X = data['X'][te]
+            s = {label: vote(np.column_stack([m.decision_function(X) for q, m in ms.items()
+                                              if rule(names, q, p)]))
+                 for label, ms in models.items()}
+            e = evaluate(s['y'], data['y'][te], np.random.default_rng(0))
+            e['AUC stable (stability-trained)'] = _auc_or_nan(s['stable'], data['stable'][te])
+            res.append(e)
+        rows.append({'regime': regime, 'C': C,
+                     **{k: float(np.nanmean([r[k] for r in res])) for k in res[0]}})
+    return {'pairs': [names[p] for p in scored], 'rows': rows}
 
 
 def per_task_standardised(data):
@@ -198,8 +257,19 @@ def main(argv=None):
     parser.add_argument('--groups', action='store_true',
                         help='only: NENO independent SVMs (C = 0.1) on each feature group, and with '
                              'extent-normalised caging features')
+    parser.add_argument('--regimes', action='store_true',
+                        help='only: single SVMs (C = 0.01 and 0.1) voting under five training regimes (SESO to NENO)')
     args = parser.parse_args(argv)
     data = load_dataset(args.data)
+    if args.regimes:
+        out = {}
+        for C in (0.01, 0.1):
+            out[str(C)] = regimes(data, C)
+            for row in out[str(C)]['rows']:
+                print(json.dumps(row))
+        with open(args.out, 'w') as f:
+            json.dump({'regimes': out}, f, indent=1)
+        return
     if args.quick:
         args.max_iter = min(args.max_iter, 300)
     if args.groups:
