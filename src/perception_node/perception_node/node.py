@@ -74,7 +74,7 @@ _PARAMETERS = {
     'cluster_eps': (0.05, 'plane_clustering: DBSCAN neighbourhood radius, metres (> 0).'),
     'min_cluster_points': (10, 'plane_clustering: DBSCAN core-point neighbourhood size (>= 0).'),
     'min_segment_points': (200, 'plane_clustering: fewest points of a reported segment (>= 0).'),
-    'seed': (0, 'plane_clustering: seed of the RANSAC sampler.'),
+    'seed': (0, 'plane_clustering: seed of the RANSAC sampler (>= 0).'),
 }
 _RG_DESCRIPTIONS = {
     'angle_threshold_deg': 'Largest normal angle between neighbours of a region, degrees (0, 90).',

@@ -38,6 +38,9 @@ class PlaneClusteringParams:
                      'min_segment_points', 'ransac_iterations'):
             if getattr(self, name) < 0:
                 raise ValueError(f'{name}: expected >= 0, got {getattr(self, name)}')
+        # numpy's Generator takes no negative seed; refused here, not at the first cloud
+        if self.seed < 0:
+            raise ValueError(f'seed: expected an int >= 0, got {self.seed}')
 
 
 def fit_plane_ransac(points: np.ndarray, distance_threshold: float, iterations: int,

@@ -35,6 +35,7 @@ def test_every_pipeline_parameter_is_declared_with_a_description():
     ({'region_growing.angle_threshold_deg': 95.0}, 'angle_threshold_deg'),
     ({'region_growing.feature_stride': 0}, 'feature_stride'),
     ({'cluster_eps': -1.0}, 'cluster_eps'),
+    ({'seed': -1}, 'seed: expected an int >= 0'),
 ])
 def test_bad_parameters_are_refused_naming_them(overrides, match):
     with pytest.raises(ValueError, match=match):
