@@ -294,6 +294,9 @@ class SimBridgeNode(Node):
             kwargs['max_displacement_m'] = float(request.max_displacement_m)
 
         def check():
+            if request.object_id and request.object.cloud.fields:
+                # the cloud was silently ignored for the scene object
+                raise ValueError('object_id, object.cloud: give exactly one of them')
             if request.object_id:
                 result = self._sim.check_stability(position, quaternion,
                                                    object_id=request.object_id, **kwargs)

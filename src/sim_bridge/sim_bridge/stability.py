@@ -83,6 +83,27 @@ def _check_in_room(scene: Scene, position):
                          f'(0-{room.height} m) of {scene.scene_id}')
 
 
+def _check_cloud_fits(scene: Scene, points):
+    """Refuse a cloud no room of this size holds: its points are metres in its own frame.
+
+    A cloud in millimetres, or one with a point at 1e30 m, otherwise became a body larger
+    than the room (or far outside it) whose fall was reported as an ordinary 'unstable'.
+    """
+    pts = np.asarray(points, dtype=float)
+    if pts.ndim != 2 or pts.shape[1] != 3:
+        raise ValueError(f'points: expected (n, 3) float metres, got shape {pts.shape}')
+    pts = pts[np.isfinite(pts).all(axis=1)]
+    if not len(pts):
+        return  # _cloud_body says that there are too few points
+    dx, dy = np.ptp(np.asarray(scene.room.outline, dtype=float), axis=0)
+    diagonal = math.sqrt(dx * dx + dy * dy + scene.room.height ** 2)
+    reach = float(np.linalg.norm(pts, axis=1).max())
+    if reach > diagonal:
+        raise ValueError(f'points: a point {reach:.3g} m from the object\'s frame, farther than '
+                         f'the {diagonal:.2f} m diagonal of the room of {scene.scene_id} '
+                         f'(points are metres in the object\'s own frame)')
+
+
 def _item_body(client, item: Item, position, quaternion):
     """A dynamic body of an item's parts; its frame is the item frame (bottom centre)."""
     cols, masses, offsets = [], [], []
@@ -159,7 +180,7 @@ def check_stability(scene: Scene, position, quaternion, object_id=None, points=N
     ------
     ValueError
         On a bad pose or one outside the room, both or neither object given, a degenerate
-        cloud, thresholds that are not finite and positive, or ``duration_s`` above
+        cloud or one with a point farther from its frame than the room's diagonal, thresholds that are not finite and positive, or ``duration_s`` above
         :data:`MAX_DURATION_S`.
     KeyError
         When ``object_id`` is not an object of the scene.
@@ -175,6 +196,8 @@ def check_stability(scene: Scene, position, quaternion, object_id=None, points=N
         raise ValueError(f'duration_s: expected at most {MAX_DURATION_S} s of simulated time, '
                          f'got {duration_s}')
     _check_in_room(scene, position)
+    if points is not None:
+        _check_cloud_fits(scene, points)
     item = None
     if object_id is not None:
         item = next((o for o in scene.objects if o.id == object_id), None)

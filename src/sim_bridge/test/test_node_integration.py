@@ -291,6 +291,14 @@ def test_bad_requests_are_answered_and_a_good_one_still_is(probe, node_process):
         (CheckPlacementStability, '/check_placement_stability', CheckPlacementStability.Request(
             object=PlacingItem(cloud=arrays_to_cloud(np.full((9, 3), nan, np.float32))),
             pose=rest), 'at least 4 finite'),
+        # both given: the cloud was silently ignored for the scene object
+        (CheckPlacementStability, '/check_placement_stability', CheckPlacementStability.Request(
+            object_id=leaf['id'], object=PlacingItem(cloud=arrays_to_cloud(
+                box[:100].astype(np.float32))), pose=rest), 'give exactly one'),
+        # a cloud in millimetres was dropped as a body larger than the room, 'unstable'
+        (CheckPlacementStability, '/check_placement_stability', CheckPlacementStability.Request(
+            object=PlacingItem(cloud=arrays_to_cloud((box[:100] * 1000).astype(np.float32))),
+            pose=rest), 'farther than the'),
         (CheckPlacementStability, '/check_placement_stability', CheckPlacementStability.Request(
             object_id=leaf['id'], pose=rest, duration_s=float('inf')), 'duration_s'),
         (CheckPlacementStability, '/check_placement_stability', CheckPlacementStability.Request(

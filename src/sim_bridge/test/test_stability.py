@@ -58,6 +58,11 @@ def test_a_cloud_is_dropped_as_its_convex_hull():
     (dict(object_id='nothing'), KeyError, 'no object'),
     (dict(points=np.zeros((3, 3))), ValueError, 'at least 4'),
     (dict(points=np.zeros((10, 3))), ValueError, 'degenerate'),
+    # a cloud in millimetres, or with a point at 1e30 m, was dropped and called 'unstable'
+    (dict(points=np.random.default_rng(0).uniform(-50.0, 50.0, (100, 3))), ValueError,
+     'farther than the 5.64 m diagonal'),
+    (dict(points=np.vstack([np.eye(3) * 0.1, [[1e30, 0.0, 0.0]]])), ValueError, 'farther'),
+    (dict(points=np.zeros((10, 4))), ValueError, r'expected \(n, 3\)'),
     (dict(object_id='book_0', duration_s=0.0), ValueError, 'duration_s'),
     # inf raised OverflowError out of the service; 1e30 s would have stepped for ever
     (dict(object_id='book_0', duration_s=math.inf), ValueError, 'duration_s'),
