@@ -186,6 +186,15 @@ class PerceptionNode(Node):
         return SetParametersResult(successful=True)
 
     def _on_pose(self, msg: PoseStamped):
+        p = msg.pose.position
+        position = np.array([p.x, p.y, p.z])
+        # kept, one NaN pose made every later cloud and segment_cloud request fail
+        if not np.isfinite(position).all() or np.abs(position).max() > MAX_COORDINATE_M:
+            self.get_logger().warning(
+                f'camera/pose: ignored position {position.tolist()} (expected finite metres '
+                f'within {MAX_COORDINATE_M:.0f} m); keeping the last good one',
+                throttle_duration_sec=5.0)
+            return
         self._pose = msg
 
     def _on_cloud(self, msg: PointCloud2):

@@ -73,3 +73,36 @@ def test_segment_handles_a_cloud_without_segments_and_an_unorganised_cloud():
             perception.destroy_node()
     finally:
         rclpy.try_shutdown()
+
+
+def test_a_camera_pose_of_no_finite_position_is_ignored():
+    # one NaN pose on camera/pose made every later cloud fail ('viewpoint: expected (3,)
+    # finite'), segment_cloud requests included, until a good pose came
+    import numpy as np
+    import rclpy
+    from geometry_msgs.msg import PoseStamped
+    from std_msgs.msg import Header
+
+    from perception_node.pointcloud2 import arrays_to_cloud
+
+    rclpy.init()
+    try:
+        perception = node.PerceptionNode()
+        try:
+            header = Header(frame_id='world')
+            good = PoseStamped(header=header)
+            good.pose.position.x, good.pose.position.z = 0.5, 1.5
+            perception._on_pose(good)
+            for value in (float('nan'), float('inf'), 1e30):
+                bad = PoseStamped(header=header)
+                bad.pose.position.x = value
+                perception._on_pose(bad)
+                np.testing.assert_array_equal(perception._viewpoint(header), [0.5, 0.0, 1.5])
+            rng = np.random.default_rng(0)
+            floor = np.c_[rng.uniform(0, 1, (3000, 2)), np.zeros(3000)].astype(np.float32)
+            out, _, _ = perception.segment(arrays_to_cloud(floor, header=header))
+            assert len(out.segments) == 1
+        finally:
+            perception.destroy_node()
+    finally:
+        rclpy.try_shutdown()
