@@ -32,6 +32,7 @@ shipped with the package (``ilcrf_node/data/default_model.npz``).
 """
 from __future__ import annotations
 
+import math
 import sys
 import threading
 from dataclasses import dataclass
@@ -59,11 +60,11 @@ from .callback_guard import (guard_parameter_services, guarded, guarded_paramete
 
 _PARAMETERS = {
     'model_path': ('', 'Trained ILCRF model (.npz); empty: the model shipped with the package.'),
-    'alpha_h': (1.0, 'Concentration of the Dirichlet process over latent humans (> 0).'),
-    'gibbs_sweeps': (40, 'Gibbs sweeps per inference (> 1); the first quarter is burn-in.'),
-    'seed': (0, 'Default seed of the sampler (used when a request gives seed 0).'),
+    'alpha_h': (1.0, 'Concentration of the Dirichlet process over latent humans (finite, > 0).'),
+    'gibbs_sweeps': (40, 'Gibbs sweeps per inference (2 to 10000); the first quarter is burn-in.'),
+    'seed': (0, 'Default seed of the sampler (>= 0; used when a request gives seed 0).'),
     'frame_id': ('world', 'Frame of the scene, the placements and the humans.'),
-    'heatmap_resolution': (0.1, 'Cell edge of the placement heatmaps, metres (> 0).'),
+    'heatmap_resolution': (0.1, 'Cell edge of the placement heatmaps, metres (>= 0.01).'),
 }
 
 NOT_AVAILABLE = ('not available: scene labelling (LabelScene, thesis Sec. 5.1) is not '
@@ -84,13 +85,26 @@ def default_model_path():
     return str(resources.files('ilcrf_node') / 'data' / 'default_model.npz')
 
 
+#: Most Gibbs sweeps a request may run (a sweep of a small room takes ~25 ms; the service
+#: cannot be cancelled, and 1e9 sweeps held the sampler for days).
+MAX_GIBBS_SWEEPS = 10_000
+#: Finest heatmap cell, metres: 2,000 x 2,000 cells in the largest (20 m) room; 1e-3 m would
+#: be 4e8 cells per class (gigabytes), and 1e-9 m failed with OverflowError.
+MIN_HEATMAP_RESOLUTION_M = 0.01
+
+
 def _check(name, value):
-    if name == 'alpha_h' and not value > 0:
-        return 'alpha_h must be > 0'
-    if name == 'gibbs_sweeps' and not value > 1:
-        return 'gibbs_sweeps must be > 1'
-    if name == 'heatmap_resolution' and not value > 0:
-        return 'heatmap_resolution must be > 0 metres'
+    # each was accepted and then failed every request with an unclear message
+    # (inf alpha_h: 'logp: every entry is -inf or NaN'; seed -1: 'expected non-negative integer')
+    if name == 'alpha_h' and not 0 < value < math.inf:
+        return f'alpha_h: expected a finite value > 0, got {value}'
+    if name == 'gibbs_sweeps' and not 1 < value <= MAX_GIBBS_SWEEPS:
+        return f'gibbs_sweeps: expected 2 to {MAX_GIBBS_SWEEPS}, got {value}'
+    if name == 'seed' and value < 0:
+        return f'seed: expected >= 0, got {value}'
+    if name == 'heatmap_resolution' and not MIN_HEATMAP_RESOLUTION_M <= value < math.inf:
+        return (f'heatmap_resolution: expected finite metres >= {MIN_HEATMAP_RESOLUTION_M}, '
+                f'got {value}')
     return None
 
 

@@ -23,7 +23,13 @@ def ros_args():
 
 @pytest.mark.parametrize('param, match', [('heatmap_resolution:=0.0', 'heatmap_resolution'),
                                           ('gibbs_sweeps:=1', 'gibbs_sweeps'),
-                                          ('alpha_h:=-1.0', 'alpha_h')])
+                                          ('alpha_h:=-1.0', 'alpha_h'),
+                                          # each was accepted, then failed every request
+                                          ('alpha_h:=.inf', 'alpha_h: expected a finite'),
+                                          ('gibbs_sweeps:=1000000000', 'gibbs_sweeps'),
+                                          ('seed:=-1', 'seed: expected >= 0'),
+                                          ('heatmap_resolution:=0.000000001',
+                                           'heatmap_resolution: expected finite')])
 def test_bad_start_up_value_is_refused_naming_it(ros_args, param, match):
     ros_args(param)
     with pytest.raises(ValueError, match=match):
