@@ -84,7 +84,8 @@ def request_to_scene(request):
     ValueError
         When neither or both scene inputs are set, or the scene cannot be read: malformed
         JSON, a missing or malformed field, segment ids that repeat or are missing, labels
-        outside :data:`SEGMENT_LABELS`, bounding boxes with NaN or a zero quaternion, more
+        outside :data:`SEGMENT_LABELS`, bounding boxes with NaN, a negative extent or a zero
+        quaternion, more
         than :data:`MAX_SEGMENTS` labels, parts or objects, or a room over :data:`MAX_ROOM_SIZE_M` across
         (:class:`ArrangementError`).
     """
@@ -122,9 +123,14 @@ def request_to_scene(request):
         if seg is None:
             raise ValueError(f'scene_labels: segment {lab.segment_id} is not in scene_segments')
         p = seg.bbox_pose.position
+        size = [seg.bbox_size.x, seg.bbox_size.y, seg.bbox_size.z]
+        # a negative extent was silently made a 1 cm box
+        if not all(0.0 <= v < math.inf for v in size):
+            raise ValueError(f'scene_segments: segment {seg.id} bbox_size: expected finite '
+                             f'extents >= 0 metres, got {size}')
         labels.append(lab.label)
         centers.append([p.x, p.y, p.z])
-        sizes.append([seg.bbox_size.x, seg.bbox_size.y, seg.bbox_size.z])
+        sizes.append(size)
         rotations.append(_rotation(seg.bbox_pose.orientation,
                                    f'scene_segments: segment {seg.id} bbox_pose.orientation'))
     return _check_room_size(*segments_to_room(labels, np.reshape(centers, (-1, 3)),

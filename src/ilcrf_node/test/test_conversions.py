@@ -46,7 +46,8 @@ def test_request_needs_exactly_one_scene():
         conversions.request_to_scene(ArrangeObjects.Request(scene_json='{'))
 
 
-def _segments_request(label='tableTop', orientation=(0.0, 0.0, 0.0, 1.0), ids=(1,)):
+def _segments_request(label='tableTop', orientation=(0.0, 0.0, 0.0, 1.0), ids=(1,),
+                      size=(1.0, 0.6, 0.05)):
     from scene_interfaces.msg import LabeledScene, Segment, SegmentArray, SegmentLabel
     segments = []
     for k in ids:
@@ -54,7 +55,7 @@ def _segments_request(label='tableTop', orientation=(0.0, 0.0, 0.0, 1.0), ids=(1
         seg.bbox_pose.position.x, seg.bbox_pose.position.y, seg.bbox_pose.position.z = 2.0, 2.0, 0.4
         o = seg.bbox_pose.orientation
         o.x, o.y, o.z, o.w = orientation
-        seg.bbox_size.x, seg.bbox_size.y, seg.bbox_size.z = 1.0, 0.6, 0.05
+        seg.bbox_size.x, seg.bbox_size.y, seg.bbox_size.z = size
         segments.append(seg)
     return ArrangeObjects.Request(scene_segments=SegmentArray(segments=segments),
                                   scene_labels=LabeledScene(labels=[SegmentLabel(segment_id=1,
@@ -69,6 +70,9 @@ def _segments_request(label='tableTop', orientation=(0.0, 0.0, 0.0, 1.0), ids=(1
     (_segments_request(orientation=(0.0, 0.0, 0.0, 0.0)), 'finite non-zero quaternion'),
     (_segments_request(orientation=(0.0, 0.0, 0.0, math.nan)), 'finite non-zero quaternion'),
     (_segments_request(ids=(1, 1)), 'segment ids repeat'),
+    # a negative extent was made a 1 cm box ('no location for any human pose' in the end)
+    (_segments_request(size=(-1.0, 0.6, 0.05)), r'segment 1 bbox_size: expected finite'),
+    (_segments_request(size=(1.0, math.inf, 0.05)), r'segment 1 bbox_size: expected finite'),
     # RecursionError, and a 100 km room (189 TiB of candidate grid) raised out of the callback
     (ArrangeObjects.Request(scene_json='[' * 100_000), 'nested deeper'),
 ])
