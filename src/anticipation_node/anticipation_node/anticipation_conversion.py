@@ -89,7 +89,9 @@ def futures_to_msg(futures, header, person_id, horizon_s, objects=()) -> Activit
         fm.object_ids = [str(o) for o in objects]
         fm.object_affordances = [""] * len(fm.object_ids)
         fm.hand_trajectory = [Point(x=float(a), y=float(b), z=float(c)) for a, b, c in f.hand]
-        fm.trajectory_dt = float(f.times[1] - f.times[0]) if len(f.times) > 1 else 0.0
+        # point k is at (k + 1) * dt after the stamp: times[0] is dt, also for a single point
+        fm.trajectory_dt = float(f.times[1] - f.times[0] if len(f.times) > 1 else
+                                 f.times[0] if len(f.times) else 0.0)
         fm.probability = float(f.probability)
         msg.futures.append(fm)
     return msg

@@ -6,8 +6,9 @@ Subscribes
     bag replay). Frames are kept per ``person_id`` (of the last ``MAX_PEOPLE`` people heard
     of, with a warning when one is forgotten); lost joints (NaN / zero confidence) are
     filled from the last frame or the frame is dropped, late frames and frames that are no
-    skeleton in metres are dropped (``skeleton_history.py``); a warning at most every 5 s
-    counts the dropped frames per person and reason.
+    skeleton in metres are dropped, and a stamp more than ``history_s`` older than the newest
+    (a bag played again) starts that person's history anew (``skeleton_history.py``); a
+    warning at most every 5 s counts the dropped frames per person and reason.
     ``object_tracks`` (scene_interfaces/ObjectTrack, reliable, depth 10): recorded (the last
     ``MAX_OBJECTS`` objects heard of) and listed in the futures; classes outside the CAD-120
     vocabulary are ignored with a warning.
@@ -70,20 +71,22 @@ from .data_paths import default_data_dir
 from .default_model import default_model_path, learn_default_model
 from .callback_guard import (guard_parameter_services, guarded, guarded_callback,
                              guarded_parameters)
-from .skeleton_history import ACCEPTED, PersonHistories, history_from_frames
+from .motion_library import RATE_HZ
+from .skeleton_history import ACCEPTED, RESTARTED, PersonHistories, history_from_frames
 
 _PARAMETERS = {
     'model_path': ('default', 'Trained GP-LCRF hand model (.npz); "default": the model shipped '
                               'with the package; empty: learn one at start-up from the UTKinect '
                               'skeletons under data_dir (about half a minute).'),
-    'horizon_s': (3.0, 'Default anticipation horizon, seconds (0, 10].'),
+    'horizon_s': (3.0, 'Default anticipation horizon, seconds [1/15, 10] (one trajectory step '
+                       'at least).'),
     'top_k': (3, 'Default number of futures returned (>= 1).'),
-    'seed': (0, 'Default seed of the future sampler.'),
+    'seed': (0, 'Seed of the future sampler for the topic anticipations (>= 0).'),
     'data_dir': ('', 'Shared data folder for start-up learning; empty: $SHARED_DATA_DIR or '
                      '<repo>/../shared/data.'),
     'rate_hz': (2.0, 'Rate of published anticipations per person, Hz (0, 30].'),
-    'history_s': (3.0, 'Seconds of skeleton history kept per person (>= 1).'),
-    'min_history_s': (0.6, 'Shortest history anticipated from, seconds (>= 0.6).'),
+    'history_s': (3.0, 'Seconds of skeleton history kept per person [1, 100].'),
+    'min_history_s': (0.6, 'Shortest history anticipated from, seconds (>= 0.6, < history_s).'),
 }
 #: Read at start-up only (the model and the per-person histories are built from them): a
 #: change at run time is refused, not silently ignored.
@@ -95,6 +98,10 @@ MAX_REQUEST_FRAMES = 3000
 # person or object heard of longest ago is forgotten, so new ids cannot exhaust memory.
 MAX_PEOPLE = 32
 MAX_OBJECTS = 64
+# Shortest horizon: one step of the anticipated trajectory (a shorter one has no point in it).
+MIN_HORIZON_S = 1.0 / RATE_HZ
+# Longest history kept per person (the MAX_REQUEST_FRAMES of a request, at 30 Hz).
+MAX_HISTORY_S = 100.0
 KNOWN_OBJECT_CLASSES = ("cup", "microwave", "remote", "plate", "milk", "bowl", "book", "cloth",
                         "medcinebox", "box")
 
@@ -114,16 +121,21 @@ class AnticipationConfig:
 
 
 def _config_from(v: dict) -> AnticipationConfig:
-    if not 0 < v['horizon_s'] <= 10.0:
-        raise ValueError(f"horizon_s: expected (0, 10] seconds, got {v['horizon_s']}")
+    # "not (lo <= x <= hi)" also refuses NaN, which every comparison answers False
+    if not MIN_HORIZON_S <= v['horizon_s'] <= 10.0:
+        raise ValueError(f"horizon_s: expected [{MIN_HORIZON_S:.3f}, 10] seconds (one trajectory "
+                         f"step at least), got {v['horizon_s']}")
     if v['top_k'] < 1:
         raise ValueError(f"top_k: expected >= 1, got {v['top_k']}")
+    if v['seed'] < 0:
+        raise ValueError(f"seed: expected >= 0, got {v['seed']}")
     if not 0 < v['rate_hz'] <= 30:
         raise ValueError(f"rate_hz: expected (0, 30] Hz, got {v['rate_hz']}")
-    if v['history_s'] < 1.0:
-        raise ValueError(f"history_s: expected >= 1 s, got {v['history_s']}")
-    if v['min_history_s'] < 0.6:
-        raise ValueError(f"min_history_s: expected >= 0.6 s, got {v['min_history_s']}")
+    if not 1.0 <= v['history_s'] <= MAX_HISTORY_S:
+        raise ValueError(f"history_s: expected [1, {MAX_HISTORY_S:g}] s, got {v['history_s']}")
+    if not 0.6 <= v['min_history_s'] < v['history_s']:
+        raise ValueError(f"min_history_s: expected >= 0.6 s and below history_s "
+                         f"({v['history_s']:g} s, the history kept), got {v['min_history_s']}")
     return AnticipationConfig(str(v['model_path']), float(v['horizon_s']), int(v['top_k']),
                               int(v['seed']), str(v['data_dir']), float(v['rate_hz']),
                               float(v['history_s']), float(v['min_history_s']))
@@ -232,7 +244,7 @@ class AnticipationNode(Node):
             for pid in forgotten:
                 self._frames_of.pop(pid, None)
                 self._dirty.discard(pid)
-            if status == ACCEPTED:
+            if status in (ACCEPTED, RESTARTED):
                 self._dirty.add(msg.person_id)
                 self._frames_of[msg.person_id] = msg.header.frame_id
             else:
@@ -241,7 +253,10 @@ class AnticipationNode(Node):
         if forgotten:
             self.get_logger().warn(f'more than {MAX_PEOPLE} people: forgot {forgotten} (heard '
                                    f'of longest ago)', throttle_duration_sec=5.0)
-        if status != ACCEPTED:
+        if status == RESTARTED:
+            self.get_logger().info(f'skeleton stamps of {msg.person_id!r} jumped back in time (a '
+                                   f'replay?): its history starts anew', throttle_duration_sec=5.0)
+        elif status != ACCEPTED:
             self._report_drops()
 
     def _report_drops(self, every_s=5.0):
@@ -331,9 +346,10 @@ class AnticipationNode(Node):
             return response
         horizon = request.horizon_s if request.horizon_s != 0 else self.config.horizon_s
         top_k = int(request.top_k) if request.top_k > 0 else self.config.top_k
-        if not 0 < horizon <= self.model.horizon_s + 1e-6:
-            response.message = (f'horizon_s: expected (0, {self.model.horizon_s:g}] seconds, or 0 '
-                                f'for the default {self.config.horizon_s:g} s, got {horizon:g}')
+        if not MIN_HORIZON_S - 1e-6 <= horizon <= self.model.horizon_s + 1e-6:
+            response.message = (f'horizon_s: expected [{MIN_HORIZON_S:.3f}, {self.model.horizon_s:g}] '
+                                f'seconds (at least one trajectory step), or 0 for the default '
+                                f'{self.config.horizon_s:g} s, got {horizon:g}')
             return response
         if request.seed < 0:
             response.message = f'seed: expected >= 0, got {request.seed}'
@@ -346,6 +362,13 @@ class AnticipationNode(Node):
                                 f'{MAX_REQUEST_FRAMES} accepted; send the last '
                                 f'{self.config.history_s:g} s (the history the node uses)')
             return response
+        for field, values in (('person_id', {f.person_id for f in request.history}),
+                              ('header.frame_id', {f.header.frame_id for f in request.history})):
+            if len(values) > 1:     # one person's history, in one frame (the node has no tf)
+                response.message = (f'history: frames of {len(values)} different {field} values '
+                                    f'({", ".join(sorted(map(repr, values))[:5])}); send one '
+                                    f'person\'s frames, all in one frame')
+                return response
         # joints and confidence are fixed-size (15) arrays: every frame deserialises to 15 joints
         frames = [frame_to_arrays(f) for f in request.history]
         hist, reasons = history_from_frames(frames, max_history_s=max(self.config.history_s, 1.0))

@@ -3,7 +3,10 @@
 Frames arrive from a tracker with lost joints (NaN or zero confidence) and, over a network,
 sometimes late. ``SkeletonHistory`` keeps the last ``max_history_s`` seconds:
 
-* a frame older than (or as old as) the newest accepted one is rejected (``"out_of_order"``);
+* a frame older than (or as old as) the newest accepted one is rejected (``"out_of_order"``),
+  unless it is more than ``max_history_s`` older: the sender's clock jumped back (a bag replayed
+  again or looped, a restarted tracker), so the history is cleared and the frame starts a new one
+  (``RESTARTED``), as tf2's buffer clears on a jump back in time;
 * a frame that lost the torso or a joint of the right arm (the anticipated hand) is rejected
   (``"missing_required"``), as is one with more than ``max_missing`` lost joints or with no
   earlier frame to fill from (``"too_many_missing"``);
@@ -27,10 +30,12 @@ from .skeleton import N_JOINTS, pose_vectors
 from .trajectory import resample
 from .utkinect import RIGHT_ELBOW, RIGHT_HAND, RIGHT_SHOULDER, TORSO
 
-__all__ = ["SkeletonHistory", "PersonHistories", "ACCEPTED", "REQUIRED_JOINTS",
+__all__ = ["SkeletonHistory", "PersonHistories", "ACCEPTED", "RESTARTED", "REQUIRED_JOINTS",
            "history_from_frames"]
 
 ACCEPTED = "ok"
+#: Accepted as the first frame of a new history: the stamp jumped back beyond the history.
+RESTARTED = "restarted"
 REQUIRED_JOINTS = (TORSO, RIGHT_SHOULDER, RIGHT_ELBOW, RIGHT_HAND)
 
 
@@ -76,7 +81,7 @@ class SkeletonHistory:
         return self._frames[-1][0] - self._frames[0][0] if len(self._frames) > 1 else 0.0
 
     def add(self, stamp_s, joints, confidence=None) -> str:
-        """Offer one frame; returns ``ACCEPTED`` or the reason it was rejected.
+        """Offer one frame; returns ``ACCEPTED``, ``RESTARTED`` or the reason it was rejected.
 
         Parameters
         ----------
@@ -89,7 +94,8 @@ class SkeletonHistory:
             raise ValueError(f"joints: expected (15, 3) metres, got {j.shape}")
         if not np.isfinite(stamp_s):
             return "bad_stamp"
-        if self._frames and stamp_s <= self._frames[-1][0]:
+        restart = bool(self._frames) and stamp_s < self._frames[-1][0] - self.max_history_s
+        if self._frames and stamp_s <= self._frames[-1][0] and not restart:
             return "out_of_order"
         lost = ~np.all(np.isfinite(j), axis=1)
         if confidence is not None:
@@ -105,6 +111,11 @@ class SkeletonHistory:
             return "implausible"
         if lost.sum() > self.max_missing or (lost.any() and self._last_rel is None):
             return "too_many_missing"
+        if restart:
+            self._frames.clear()
+            if lost.any():          # the old limbs belong to the other timeline
+                self._last_rel = None
+                return "too_many_missing"
         j = j.copy()
         if lost.any():
             j[lost] = j[TORSO] + self._last_rel[lost]
@@ -112,7 +123,7 @@ class SkeletonHistory:
         self._frames.append((float(stamp_s), j))
         while self._frames and self._frames[-1][0] - self._frames[0][0] > self.max_history_s:
             self._frames.popleft()
-        return ACCEPTED
+        return RESTARTED if restart else ACCEPTED
 
     def resampled(self, min_history_s=0.6) -> tuple:
         """Configurations and roots on the ``RATE_HZ`` grid ending at the newest frame.
@@ -169,7 +180,7 @@ class PersonHistories:
         Returns
         -------
         status : str
-            ``ACCEPTED`` or the reason the frame was rejected.
+            ``ACCEPTED``, ``RESTARTED`` or the reason the frame was rejected.
         forgotten : list of str
             People forgotten to make room for a new one.
         """

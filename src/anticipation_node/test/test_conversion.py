@@ -45,3 +45,12 @@ def test_futures_to_msg_and_markers():
     assert msg.futures[0].object_ids == ["cup1"]
     ma = futures_to_markers(fut, Header(frame_id="kinect"))
     assert len(ma.markers) == 3 and len(ma.markers[2].points) == 28
+
+
+def test_a_single_point_future_says_when_its_point_is():
+    from std_msgs.msg import Header
+    one = HandFuture(probability=1.0, times=np.array([1 / 15.0]), hand=np.zeros((1, 3)),
+                     key_times=np.array([1 / 15.0]), key_poses=np.zeros((1, 42)),
+                     key_roots=np.zeros((1, 3)), action_now=0, action_next=0)
+    msg = futures_to_msg([one], Header(frame_id="kinect"), "p", 0.1)
+    assert msg.futures[0].trajectory_dt == pytest.approx(1 / 15.0)   # was 0.0

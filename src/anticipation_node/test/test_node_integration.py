@@ -188,7 +188,8 @@ def test_bad_requests_are_answered_and_a_good_one_follows(client, node_process):
         (Anticipate.Request(history=frames(J * 1000.0)), "'implausible': 60"),     # millimetres
         (Anticipate.Request(history=frames(J * 1e300)), "'implausible': 60"),
         (Anticipate.Request(history=good.history, horizon_s=60.0),
-         'horizon_s: expected (0, 3] seconds, or 0 for the default 3 s, got 60'),
+         'horizon_s: expected [0.067, 3] seconds (at least one trajectory step), or 0 for the '
+         'default 3 s, got 60'),
         (Anticipate.Request(history=good.history, horizon_s=float('nan')), 'got nan'),
         (Anticipate.Request(history=good.history, horizon_s=-1.0), 'got -1'),
         (Anticipate.Request(history=good.history, seed=-1), 'seed: expected >= 0, got -1'),

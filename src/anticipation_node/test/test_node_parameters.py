@@ -101,3 +101,58 @@ def test_a_horizon_beyond_the_loaded_model_is_refused(anticipation):
     assert not result.successful and "beyond the loaded model's" in result.reason
     assert anticipation.config.horizon_s == 3.0   # kept
     assert _set(anticipation, 'horizon_s', limit).successful
+
+
+@pytest.mark.parametrize('name, value, words', [
+    ('seed', -1, 'seed: expected >= 0'),                    # numpy refuses it at every tick
+    ('min_history_s', 3.0, 'below history_s'),              # no history is ever that long
+    ('min_history_s', float('nan'), 'min_history_s'),
+    ('horizon_s', 0.01, 'one trajectory step'),             # a future without a point
+    ('horizon_s', float('nan'), 'horizon_s')])
+def test_values_that_would_silence_the_topic_are_refused(anticipation, name, value, words):
+    before = getattr(anticipation.config, name)
+    result = _set(anticipation, name, value)
+    assert not result.successful and words in result.reason, result.reason
+    assert getattr(anticipation.config, name) == before
+
+
+def _request(**kwargs):
+    from scene_interfaces.srv import Anticipate
+
+    from anticipation_node.anticipation_conversion import arrays_to_frame
+    t, joints = arm_swing_sequence(seconds=2.0, seed=5)
+    frames = [arrays_to_frame(a, b, person_id='p1') for a, b in zip(t, joints)]
+    return Anticipate.Request(history=frames, **kwargs), Anticipate.Response()
+
+
+def test_the_service_refuses_mixed_people_frames_and_a_pointless_horizon(anticipation):
+    deadline = time.monotonic() + 30.0
+    while anticipation.model is None and time.monotonic() < deadline:
+        time.sleep(0.05)
+    mixed, answer = _request(horizon_s=1.0)
+    mixed.history[0].person_id = 'p2'
+    response = anticipation._on_anticipate(mixed, answer)
+    assert not response.success and "2 different person_id values ('p1', 'p2')" in response.message
+    framed, answer = _request(horizon_s=1.0)
+    framed.history[3].header.frame_id = 'map'
+    response = anticipation._on_anticipate(framed, answer)
+    assert not response.success and 'header.frame_id' in response.message, response.message
+    tiny, answer = _request(horizon_s=0.01)
+    response = anticipation._on_anticipate(tiny, answer)
+    assert not response.success and 'one trajectory step' in response.message, response.message
+    one_step, answer = _request(horizon_s=0.07)
+    response = anticipation._on_anticipate(one_step, answer)
+    assert response.success, response.message
+    assert all(len(f.hand_trajectory) == 1 and f.trajectory_dt > 0.06
+               for f in response.anticipation.futures)
+
+
+def test_a_replayed_stream_is_anticipated_again(anticipation):
+    from anticipation_node.anticipation_conversion import arrays_to_frame
+    t, joints = arm_swing_sequence(seconds=5.0, seed=5)
+    for _ in range(2):      # the same stamps twice, as a bag played twice
+        for a, b in zip(t, joints):
+            anticipation._on_frame(arrays_to_frame(a, b, person_id='p1'))
+        assert anticipation._histories['p1'].last_stamp == pytest.approx(t[-1])
+        assert 'p1' in anticipation._dirty and not anticipation._dropped
+        anticipation._dirty.clear()

@@ -1,8 +1,8 @@
 import numpy as np
 import pytest
 
-from anticipation_node.skeleton_history import (ACCEPTED, PersonHistories, SkeletonHistory,
-                                                 history_from_frames)
+from anticipation_node.skeleton_history import (ACCEPTED, RESTARTED, PersonHistories,
+                                                 SkeletonHistory, history_from_frames)
 
 from synthetic import arm_swing_sequence
 
@@ -103,3 +103,22 @@ def test_a_stream_of_new_people_forgets_the_one_seen_longest_ago():
     for k in range(100):
         people.add(f"x{k}", t[6], J[6])
     assert len(people) == 3 and "x99" in people
+
+
+def test_a_jump_back_beyond_the_history_starts_it_anew():
+    """A bag played again (or looped) sends its stamps once more: the second pass is no late
+    frame but a new timeline, and was dropped frame by frame as out_of_order for ever."""
+    t, J = _frames(seconds=4.0)
+    h = SkeletonHistory(max_history_s=1.0)
+    for ti, ji in zip(t, J):
+        assert h.add(ti, ji) == ACCEPTED
+    assert h.add(t[-1] - 0.5, J[0]) == "out_of_order"          # late, within the history
+    assert h.add(t[0], J[0]) == RESTARTED                      # 4 s back: a replay
+    assert len(h) == 1 and h.last_stamp == t[0]
+    for ti, ji in zip(t[1:20], J[1:20]):
+        assert h.add(ti, ji) == ACCEPTED
+    poses, _, stamp = h.resampled()
+    assert stamp == t[19] and len(poses) > 1
+    lost = J[0].copy()
+    lost[0] = np.nan            # a filled joint would come from the other timeline
+    assert h.add(t[0], lost) == "too_many_missing" and len(h) == 0
