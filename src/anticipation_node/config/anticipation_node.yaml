@@ -5,10 +5,10 @@
 /**:
   ros__parameters:
     model_path: 'default'    # Trained GP-LCRF hand model (.npz); 'default': the model shipped with the package (data/default_model.npz); empty: learn one at start-up from the UTKinect skeletons under data_dir (about half a minute).
-    horizon_s: 3.0    # Default anticipation horizon, seconds (0, 10].
+    horizon_s: 3.0    # Default anticipation horizon, seconds [1/15, 10] (one trajectory step at least).
     top_k: 3    # Default number of futures returned (>= 1).
-    seed: 0    # Default seed of the future sampler.
+    seed: 0    # Seed of the future sampler for the topic anticipations (>= 0).
     data_dir: ''    # Shared data folder for start-up learning (model_path ''); empty: $SHARED_DATA_DIR or <repo>/../shared/data.
     rate_hz: 2.0    # Rate of published anticipations per person, Hz (0, 30].
-    history_s: 3.0    # Seconds of skeleton history kept per person (>= 1).
-    min_history_s: 0.6    # Shortest history anticipated from, seconds (>= 0.6).
+    history_s: 3.0    # Seconds of skeleton history kept per person [1, 100].
+    min_history_s: 0.6    # Shortest history anticipated from, seconds (>= 0.6, < history_s).
