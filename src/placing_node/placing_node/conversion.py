@@ -15,13 +15,18 @@ def cloud_points(msg: PointCloud2, max_points=500_000, name='cloud'):
     """(n, 3) float64 x, y, z of a PointCloud2, metres; rows with NaN are dropped.
 
     Raises PlacingInputError for clouds without float x, y, z fields, with x, y, z
-    fields that overlap or lie outside ``point_step``, big-endian data, a data
+    fields repeated, of a count other than 1, that overlap or lie outside ``point_step``, big-endian data, a data
     buffer of the wrong size, or more than ``max_points`` points; its message
     starts with ``name``.
     """
     fields = {f.name: f for f in msg.fields}
     if not all(k in fields for k in 'xyz'):
         raise PlacingInputError(f'{name}: expected fields x, y, z, got {sorted(fields)}')
+    for k in 'xyz':     # a second field of a name would otherwise hide the first
+        same = sum(f.name == k for f in msg.fields)
+        if same > 1 or fields[k].count != 1:
+            raise PlacingInputError(f'{name}: expected one field {k} of count 1, got {same} '
+                                    f'(count {fields[k].count})')
     if msg.is_bigendian:
         raise PlacingInputError(f'{name}: big-endian clouds are not supported')
     n = msg.width * msg.height

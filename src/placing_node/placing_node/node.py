@@ -55,6 +55,7 @@ from scene_interfaces.srv import PlanPlacements
 from placing_node.cloud_models import CloudModelSettings
 from placing_node.clouds import PlacingInputError
 from placing_node.conversion import cloud_points, pose_msg
+from placing_node.features import FeatureSettings
 from placing_node.ranking import PlacementModel, RankSettings, rank_and_screen, shipped_model_path
 from placing_node.callback_guard import guard_parameter_services, guarded, guarded_parameters
 
@@ -64,8 +65,8 @@ _PARAMETERS = {
                                "('<object>|<area>', e.g. plate|rack1) with that task's own weights (SESO); "
                                "otherwise, or when false, with the vote of all tasks (NENO)."),
     'top_k': (5, 'Default number of ranked placements per object (>= 1).'),
-    'seed': (0, 'Seed of candidate sampling.'),
-    'n_candidates': (300, 'Candidate placements sampled per request (>= 1).'),
+    'seed': (0, 'Seed of candidate sampling (>= 0); the same request gives the same answer.'),
+    'n_candidates': (300, 'Candidate placements sampled per request [1, 2000].'),
     'reject_colliding': (True, "Drop the sampled candidates that start inside the area's collision model "
                                "(built from its cloud, a penetration query each) before ranking."),
     'max_stability_checks': (30, 'With check_stability: most ranked placements simulated per request (>= 1).'),
@@ -74,6 +75,12 @@ _PARAMETERS = {
     'area_model': ('parts', "For reject_colliding and check_stability: the area's collision model built from its cloud, "
                             "'parts' (convex parts of an octree) or 'cubes' (one 7.5 mm cube per 5 mm voxel)."),
 }
+
+
+# Most candidates per request: every candidate moves every object point (up to 20,000) for its
+# features, so memory grows with n_candidates: 1,000 candidates of a 20,000-point object took
+# 25 s and 2.9 GB here; 10^9 failed after 47 s asking for a 60 GiB array.
+MAX_CANDIDATES = 2000
 
 
 @dataclass(frozen=True)
@@ -95,6 +102,10 @@ def _config_from(values: dict) -> PlacingConfig:
     for name in ('top_k', 'n_candidates', 'max_stability_checks'):
         if int(values[name]) < 1:
             raise ValueError(f'{name}: expected >= 1, got {values[name]}')
+    if values['n_candidates'] > MAX_CANDIDATES:
+        raise ValueError(f"n_candidates: expected at most {MAX_CANDIDATES}, got {values['n_candidates']}")
+    if values['seed'] < 0:      # numpy's generators take no negative seed
+        raise ValueError(f"seed: expected >= 0, got {values['seed']}")
     for name, choices in (('object_model', ('parts', 'hull')), ('area_model', ('parts', 'cubes'))):
         if values[name] not in choices:
             raise ValueError(f'{name}: expected one of {choices}, got {values[name]!r}')
@@ -105,6 +116,20 @@ def _config_from(values: dict) -> PlacingConfig:
                          int(values['n_candidates']), bool(values['reject_colliding']),
                          int(values['max_stability_checks']), str(values['object_model']),
                          str(values['area_model']))
+
+
+def _load_model(path) -> PlacementModel:
+    """The model at ``path``, or ValueError naming the path and what is wrong with the file."""
+    try:
+        model = PlacementModel.load(path)
+    except (OSError, ValueError, KeyError) as exc:   # not an .npz, pickled data, a key missing
+        raise ValueError(f'model_path: {path!r} is no placing model (an .npz of coef, intercept '
+                         f'and tasks written by PlacementModel.save): {exc}') from exc
+    n_features = FeatureSettings().n_features
+    if model.coef.shape[1] != n_features:
+        raise ValueError(f'model_path: {path!r} weighs {model.coef.shape[1]} features, the node '
+                         f'computes {n_features}')
+    return model
 
 
 def _check_frames(request_frame, object_frame, area_frame):
@@ -128,8 +153,7 @@ class PlacingNode(Node):
         for name, (default, description) in _PARAMETERS.items():
             self.declare_parameter(name, default, ParameterDescriptor(description=description))
         self.config = _config_from(self._parameter_values())
-        self.model = PlacementModel.load(self.config.model_path)
-        self._requests = 0
+        self.model = _load_model(self.config.model_path)
         log = self.get_logger()
         self.add_on_set_parameters_callback(
             guarded_parameters(self._on_set_parameters, log, SetParametersResult))
@@ -148,7 +172,7 @@ class PlacingNode(Node):
     def _on_set_parameters(self, params) -> SetParametersResult:
         try:
             config = _config_from(self._parameter_values(params))
-            model = PlacementModel.load(config.model_path) if config.model_path != self.config.model_path \
+            model = _load_model(config.model_path) if config.model_path != self.config.model_path \
                 else self.model
         except (ValueError, TypeError, OSError) as exc:
             return SetParametersResult(successful=False, reason=str(exc))
@@ -178,8 +202,7 @@ class PlacingNode(Node):
         obj_pts = obj_pts - obj_pts.mean(axis=0)
         top_k = int(request.top_k) if request.top_k > 0 else config.top_k
         # one generator per request: the same request gives the same answer
-        rng = np.random.default_rng([config.seed, self._requests])
-        self._requests += 1
+        rng = np.random.default_rng(config.seed)
         # with the check, every candidate is ranked: those that start in collision are skipped
         n_ranked = config.n_candidates if request.check_stability else top_k
         models = CloudModelSettings(decomposition=config.object_model, area_model=config.area_model)

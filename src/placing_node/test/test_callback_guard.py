@@ -44,7 +44,7 @@ def test_an_unexpected_error_is_answered_and_the_next_request_served(monkeypatch
         assert bad.message.startswith('internal error in plan_placements: RuntimeError: '
                                       'injected bug')
         again = served.call(PlanPlacements, 'plan_placements', request)
-    # a full answer (each request samples candidates of its own, so the scores differ)
+    # a full answer
     assert again.success and len(again.placements) == 3, again.message
 
 

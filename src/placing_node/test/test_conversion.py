@@ -36,6 +36,12 @@ def _fields(*spec):
     ({'row_step': 0}, 'data size'),
     ({'data': b'\x00' * 5}, 'data size'),
     ({'width': 10 ** 9}, '1000000000 points, more than the 500000 accepted'),
+    # was "fields x and y overlap": the second x hid the first
+    ({'fields': _fields(('x', 0, F32), ('x', 4, F32), ('y', 4, F32), ('z', 8, F32))},
+     'expected one field x of count 1, got 2'),
+    ({'fields': [PointField(name='x', offset=0, datatype=F32, count=3)]
+      + _fields(('y', 4, F32), ('z', 8, F32))},
+     'expected one field x of count 1, got 1 \\(count 3\\)'),
 ])
 def test_malformed_clouds_are_refused_by_name(changes, match):
     with pytest.raises(PlacingInputError, match=f'^area cloud: {match}'):
