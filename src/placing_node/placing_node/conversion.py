@@ -9,13 +9,16 @@ from std_msgs.msg import Header
 from placing_node.clouds import PlacingInputError
 
 _TYPES = {PointField.FLOAT32: '<f4', PointField.FLOAT64: '<f8'}
+# Largest coordinate accepted, metres (as perception_node's clouds).
+MAX_COORDINATE_M = 1e4
 
 
 def cloud_points(msg: PointCloud2, max_points=500_000, name='cloud'):
     """(n, 3) float64 x, y, z of a PointCloud2, metres; rows with NaN are dropped.
 
     Raises PlacingInputError for clouds without float x, y, z fields, with x, y, z
-    fields repeated, of a count other than 1, that overlap or lie outside ``point_step``, big-endian data, a data
+    fields repeated, of a count other than 1, that overlap or lie outside ``point_step``,
+    coordinates beyond ``MAX_COORDINATE_M``, big-endian data, a data
     buffer of the wrong size, or more than ``max_points`` points; its message
     starts with ``name``.
     """
@@ -54,7 +57,12 @@ def cloud_points(msg: PointCloud2, max_points=500_000, name='cloud'):
     rows = raw.reshape(msg.height, msg.row_step)[:, :msg.point_step * msg.width]
     pts = np.ascontiguousarray(rows).view(dtype).reshape(-1)
     xyz = np.column_stack([pts['x'], pts['y'], pts['z']]).astype(np.float64)
-    return xyz[np.all(np.isfinite(xyz), axis=1)]
+    xyz = xyz[np.all(np.isfinite(xyz), axis=1)]
+    if len(xyz) and np.abs(xyz).max() > MAX_COORDINATE_M:
+        # far out, float32 has a metre's resolution: the cloud would collapse into a line
+        raise PlacingInputError(f'{name}: a coordinate of {np.abs(xyz).max():.3g} m, beyond the '
+                                f'{MAX_COORDINATE_M:g} m accepted (metres, near the robot)')
+    return xyz
 
 
 def points_to_cloud(points, header=None):

@@ -55,3 +55,10 @@ def test_padded_and_float64_clouds_are_read():
     msg.point_step, msg.row_step = 32, 32 * 7      # 8 bytes of padding per point
     msg.data = np.hstack([pts, np.zeros((7, 1))]).tobytes()
     np.testing.assert_array_equal(cloud_points(msg), pts)
+
+
+def test_far_coordinates_are_refused_by_name():
+    """10^7 m away float32 has a metre's resolution: was refused as a 'degenerate cloud'."""
+    far = points_to_cloud(np.random.default_rng(2).uniform(0, 1, (50, 3)) + 1e7)
+    with pytest.raises(PlacingInputError, match='^area cloud: a coordinate of 1e\\+07 m, beyond'):
+        cloud_points(far, name='area cloud')
