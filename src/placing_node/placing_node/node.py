@@ -132,6 +132,11 @@ def _load_model(path) -> PlacementModel:
     return model
 
 
+def _how_many(n, top_k):
+    """'3 placements', or 'only 2 of the 3 requested placements' when fewer than asked for."""
+    return f'{n} placements' if n == top_k else f'only {n} of the {top_k} requested placements'
+
+
 def _check_frames(request_frame, object_frame, area_frame):
     """Refuse clouds in different frames: the node has no tf to bring them together.
 
@@ -216,7 +221,7 @@ class PlacingNode(Node):
             raise PlacingInputError(f'no collision model of the clouds could be simulated ({exc})') from exc
         if screened is None:
             return self._placements(obj, area, ranked, range(len(ranked.scores)), ranked.scores), \
-                f'{len(ranked.scores)} placements {ranked_by} (no stability check)'
+                f'{_how_many(len(ranked.scores), top_k)} {ranked_by} (no stability check)'
         checked = (f'{screened.checked} of the {screened.examined} best-ranked of {len(ranked.scores)} '
                    f'simulated with models built from the clouds ({screened.colliding} skipped: they '
                    f'start in collision)')
@@ -224,9 +229,8 @@ class PlacingNode(Node):
             return [], (f'no placement stayed in the stability check: {checked}, {ranked_by}; try another '
                         f'area, a cloud with fewer gaps, or a larger max_stability_checks')
         n = len(screened.passed)
-        head = f'{n} placements' if n == top_k else f'only {n} of the {top_k} requested placements'
         return self._placements(obj, area, ranked, screened.passed, np.ones(n)), \
-            f'{head} stayed in the stability check; {checked}; {ranked_by}'
+            f'{_how_many(n, top_k)} stayed in the stability check; {checked}; {ranked_by}'
 
     @staticmethod
     def _placements(obj, area, ranked, indices, stability):

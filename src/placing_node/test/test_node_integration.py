@@ -208,6 +208,7 @@ def test_coplanar_clouds_and_absurd_top_k_are_answered(client_node, node_process
             assert all(0.69 < p.pose.position.z < 0.8 for p in ok.placements), ok.message
     every = _call(client_node, _request([_box()], [_plane()], top_k=2 ** 32 - 1))
     assert every.success and 0 < len(every.placements) <= 50, every.message  # n_candidates: 50
+    assert f'only {len(every.placements)} of the {2 ** 32 - 1} requested' in every.message, every.message
     checked = _call(client_node, _request([_box()], [_plane()], top_k=2 ** 32 - 1, check_stability=True))
     assert checked.success and f'of the {2 ** 32 - 1} requested' in checked.message, checked.message
     assert f'{MAX_CHECKS} of the' in checked.message, checked.message  # the check stays bounded
