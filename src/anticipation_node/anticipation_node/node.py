@@ -336,7 +336,9 @@ class AnticipationNode(Node):
                 self._pub.publish(futures_to_msg(futures, header, pid, config.horizon_s,
                                                  objects))
                 if self._markers.get_subscription_count() > 0:
-                    self._markers.publish(futures_to_markers(futures, header, pid))
+                    # two periods: at rate_hz below 1 Hz a fixed 1 s left RViz blank in between
+                    self._markers.publish(futures_to_markers(futures, header, pid,
+                                                             lifetime_s=2.0 / config.rate_hz))
 
     # ---------------------------------------------------------------- service
     def _on_anticipate(self, request, response):

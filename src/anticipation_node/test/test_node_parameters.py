@@ -156,3 +156,26 @@ def test_a_replayed_stream_is_anticipated_again(anticipation):
         assert anticipation._histories['p1'].last_stamp == pytest.approx(t[-1])
         assert 'p1' in anticipation._dirty and not anticipation._dropped
         anticipation._dirty.clear()
+
+
+def test_markers_live_two_periods_of_rate_hz(anticipation, monkeypatch):
+    """At 0.5 Hz the markers' fixed 1 s lifetime left RViz without them half of the time."""
+    deadline = time.monotonic() + 30.0
+    while anticipation.model is None and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert _set(anticipation, 'rate_hz', 0.5).successful
+    history = anticipation._histories
+    t, joints = arm_swing_sequence(seconds=2.0, seed=5)
+    for a, b in zip(t, joints):
+        history.add('p1', a, b)
+    poses, roots, stamp = history['p1'].resampled()
+    sent = []
+    monkeypatch.setattr(anticipation._markers, 'get_subscription_count', lambda: 1)
+    monkeypatch.setattr(anticipation._markers, 'publish', sent.append)
+    with anticipation._job_ready:
+        anticipation._job = [('p1', poses, roots, stamp, 'world')]
+        anticipation._job_ready.notify()
+    deadline = time.monotonic() + 10.0
+    while not sent and time.monotonic() < deadline:
+        time.sleep(0.01)
+    assert sent and all(m.lifetime.sec == 4 and m.lifetime.nanosec == 0 for m in sent[0].markers)
