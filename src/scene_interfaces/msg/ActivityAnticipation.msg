@@ -4,7 +4,8 @@
 std_msgs/Header header
 string person_id
 
-# The sub-activity the model believes is going on now.
+# The sub-activity (or action) the model believes is going on now, in the
+# vocabulary of ActivityFuture.sub_activity.
 string current_sub_activity
 
 # How far ahead the futures reach, seconds.
