@@ -34,7 +34,7 @@ def cloud_points(msg: PointCloud2, max_points=500_000, name='cloud'):
         raise PlacingInputError(f'{name}: big-endian clouds are not supported')
     n = msg.width * msg.height
     if n > max_points:
-        raise PlacingInputError(f'{name}: {n} points, more than the {max_points} accepted')
+        raise PlacingInputError(f'{name}: {n} points, more than the {max_points} read from one cloud')
     if len(msg.data) < msg.row_step * msg.height or msg.point_step * msg.width > msg.row_step:
         raise PlacingInputError(f'{name}: data size does not match width, height and row_step')
     formats, spans = [], []

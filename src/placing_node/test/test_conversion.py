@@ -35,7 +35,7 @@ def _fields(*spec):
     ({'is_bigendian': True}, 'big-endian'),
     ({'row_step': 0}, 'data size'),
     ({'data': b'\x00' * 5}, 'data size'),
-    ({'width': 10 ** 9}, '1000000000 points, more than the 500000 accepted'),
+    ({'width': 10 ** 9}, '1000000000 points, more than the 500000 read from one cloud'),
     # was "fields x and y overlap": the second x hid the first
     ({'fields': _fields(('x', 0, F32), ('x', 4, F32), ('y', 4, F32), ('z', 8, F32))},
      'expected one field x of count 1, got 2'),

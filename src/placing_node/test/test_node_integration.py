@@ -188,7 +188,7 @@ def test_malformed_oversized_and_misframed_clouds_are_refused(client_node, node_
             (no_z, "area cloud: expected fields x, y, z, got ['x', 'y']"),
             (ints, 'object cloud: field z must be float32 or float64'),
             (short_data, 'object cloud: data size does not match'),
-            (_request([_box()], [huge_area]), 'area cloud: 500001 points, more than the 500000 accepted'),
+            (_request([_box()], [huge_area]), 'area cloud: 500001 points, more than the 500000 read from one cloud'),
             (_request([dense_object], [_plane()]), '20001 points, more than the 20000 accepted'),
             (misframed, "frames differ (request header 'map', object cloud 'camera', area cloud ''")):
         _assert_refused_then_good(client_node, node_process, request, words)
