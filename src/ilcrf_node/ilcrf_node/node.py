@@ -16,7 +16,9 @@ Actions
 -------
 arrange_objects (scene_interfaces/action/ArrangeObjects)
     The same as a goal, for large rooms: feedback after every Gibbs sweep
-    (sweep, total sweeps, number of humans), cancel between sweeps.
+    (sweep, total sweeps, number of humans), cancel between sweeps.  Goals
+    run one at a time; at most MAX_ACTIVE_GOALS are accepted at once (running
+    or waiting), and a waiting goal can be cancelled before it starts.
 
 Topics
 ------
@@ -32,6 +34,7 @@ shipped with the package (``ilcrf_node/data/default_model.npz``).
 """
 from __future__ import annotations
 
+import contextlib
 import math
 import sys
 import threading
@@ -40,7 +43,7 @@ from importlib import resources
 
 import rclpy
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
-from rclpy.action import ActionServer, CancelResponse
+from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup, ReentrantCallbackGroup
 from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
 from rclpy.node import Node
@@ -66,6 +69,11 @@ _PARAMETERS = {
     'frame_id': ('world', 'Frame of the scene, the placements and the humans.'),
     'heatmap_resolution': (0.1, 'Cell edge of the placement heatmaps, metres (>= 0.01).'),
 }
+
+#: Most arrange_objects goals accepted at once (one samples, the others wait); a goal holds
+#: an executor thread while it waits, so the executor has two threads more (the service, and
+#: the cancel and parameter requests, which two waiting goals in two threads had blocked).
+MAX_ACTIVE_GOALS = 4
 
 NOT_AVAILABLE = ('not available: scene labelling (LabelScene, thesis Sec. 5.1) is not '
                  'implemented in this release of ilcrf_node')
@@ -128,6 +136,8 @@ class IlcrfNode(Node):
             guarded_parameters(self._on_set_parameters, self.get_logger(), SetParametersResult))
         guard_parameter_services(self, SetParametersResult)
         self._lock = threading.Lock()
+        self._goals_lock = threading.Lock()
+        self._active_goals = 0
         self._model_for = None
         self._model = None
         latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
@@ -143,6 +153,7 @@ class IlcrfNode(Node):
                             guarded(self._arrange, log, 'arrange_objects'), callback_group=slow)
         self._action = ActionServer(self, ArrangeObjectsAction, 'arrange_objects',
                                     execute_callback=self._execute_arrangement,
+                                    goal_callback=self._on_goal,
                                     cancel_callback=lambda _goal: CancelResponse.ACCEPT,
                                     # reentrant: a cancel request must be served while a
                                     # goal executes; the lock serialises the sampler
@@ -184,8 +195,43 @@ class IlcrfNode(Node):
         """Service: run Algorithm 2 and fill the response."""
         return self._run_arrangement(request, response)
 
+    def _on_goal(self, _goal):
+        """Accept a goal unless MAX_ACTIVE_GOALS are running or waiting."""
+        with self._goals_lock:
+            if self._active_goals >= MAX_ACTIVE_GOALS:
+                self.get_logger().warning(f'arrange_objects goal rejected: {MAX_ACTIVE_GOALS} '
+                                          f'goals are running or waiting')
+                return GoalResponse.REJECT
+            self._active_goals += 1
+        return GoalResponse.ACCEPT
+
+    @contextlib.contextmanager
+    def _sampler(self, goal_handle=None):
+        """Hold the sampler; a goal cancelled while it waits for it ends without sampling."""
+        while True:
+            acquired = self._lock.acquire(timeout=0.1)
+            # also when just acquired: a cancel that came while it waited is honoured
+            if goal_handle is not None and goal_handle.is_cancel_requested:
+                if acquired:
+                    self._lock.release()
+                raise ArrangementCancelled('cancelled before it started (it waited for '
+                                           'another arrangement)')
+            if acquired:
+                break
+        try:
+            yield
+        finally:
+            self._lock.release()
+
     def _execute_arrangement(self, goal_handle):
         """Action: the same, with feedback after every sweep and cancel between sweeps."""
+        try:
+            return self._execute_goal(goal_handle)
+        finally:
+            with self._goals_lock:
+                self._active_goals -= 1
+
+    def _execute_goal(self, goal_handle):
         def on_sweep(sweep, n_sweeps, n_humans):
             if goal_handle.is_cancel_requested:
                 raise ArrangementCancelled(f"cancelled after sweep {sweep + 1} of {n_sweeps}")
@@ -194,7 +240,8 @@ class IlcrfNode(Node):
 
         result = ArrangeObjectsAction.Result()
         try:
-            self._run_arrangement(goal_handle.request, result, callback=on_sweep)
+            self._run_arrangement(goal_handle.request, result, callback=on_sweep,
+                                  goal_handle=goal_handle)
         except ArrangementCancelled as exc:
             result.success, result.message = False, str(exc)
             goal_handle.canceled()
@@ -208,11 +255,11 @@ class IlcrfNode(Node):
             goal_handle.abort()
         return result
 
-    def _run_arrangement(self, request, response, callback=None):
+    def _run_arrangement(self, request, response, callback=None, goal_handle=None):
         """Arrange the request's objects; fills ``response`` (service response or action result)."""
         params = self._params()
         try:
-            with self._lock:
+            with self._sampler(goal_handle):
                 model = self._load(params.model_path)
                 model.alpha_h = params.alpha_h
                 model.n_test_iter = params.gibbs_sweeps
@@ -256,7 +303,7 @@ def main(args=None):
     node = executor = None
     try:
         node = IlcrfNode()
-        executor = MultiThreadedExecutor(num_threads=2)
+        executor = MultiThreadedExecutor(num_threads=MAX_ACTIVE_GOALS + 2)
         executor.add_node(node)
         executor.spin()
     except KeyboardInterrupt:

@@ -55,6 +55,52 @@ def node_process():
             proc.wait()
 
 
+@pytest.fixture()
+def action_client(node_process):
+    """A node and an ArrangeObjects action client matched with the node's server."""
+    from rclpy.action import ActionClient
+    from scene_interfaces.action import ArrangeObjects as ArrangeObjectsAction
+
+    rclpy.init()
+    try:
+        node = rclpy.create_node('ilcrf_action_client')
+        client = ActionClient(node, ArrangeObjectsAction, 'arrange_objects')
+        assert client.wait_for_server(timeout_sec=30), 'the arrange_objects action never appeared'
+        yield node, client
+        client.destroy()
+        node.destroy_node()
+    finally:
+        rclpy.shutdown()
+
+
+def _spin_until(node, future, timeout=60):
+    deadline = time.monotonic() + timeout
+    while not future.done() and time.monotonic() < deadline:
+        rclpy.spin_once(node, timeout_sec=0.1)
+    assert future.done(), f'no answer within {timeout} s'
+    return future.result()
+
+
+def _send_goal(node, client, goal, timeout=60, resend_s=10):
+    """The goal's handle and its feedback, received in a list of its own.
+
+    A goal unanswered after ``resend_s`` is sent again: the first response can be
+    lost to the discovery race (the server sees the client before the client's reader
+    is matched). A lost goal may still run, so each send has its own feedback list.
+    """
+    deadline = time.monotonic() + timeout
+    while True:
+        received = []
+        future = client.send_goal_async(goal, feedback_callback=received.append)
+        until = min(deadline, time.monotonic() + resend_s)
+        while not future.done() and time.monotonic() < until:
+            rclpy.spin_once(node, timeout_sec=0.1)
+        if future.done() or time.monotonic() >= deadline:
+            break
+    assert future.done(), f'no goal response within {timeout} s'
+    return future.result(), received
+
+
 @pytest.mark.integration
 def test_arrange_objects_service_answers_and_refuses(node_process):
     rclpy.init()
@@ -138,77 +184,89 @@ def test_arrange_objects_service_answers_and_refuses(node_process):
 
 
 @pytest.mark.integration
-def test_arrange_objects_action_gives_feedback_every_sweep_and_cancels(node_process):
-    from rclpy.action import ActionClient
+def test_arrange_objects_action_gives_feedback_every_sweep_and_cancels(action_client):
     from scene_interfaces.action import ArrangeObjects as ArrangeObjectsAction
 
-    rclpy.init()
-    try:
-        node = rclpy.create_node('ilcrf_action_client')
-        client = ActionClient(node, ArrangeObjectsAction, 'arrange_objects')
-        assert client.wait_for_server(timeout_sec=30), 'the arrange_objects action never appeared'
+    node, client = action_client
 
-        def spin_until(future, timeout=60):
-            deadline = time.monotonic() + timeout
-            while not future.done() and time.monotonic() < deadline:
-                rclpy.spin_once(node, timeout_sec=0.1)
-            assert future.done(), f'no answer within {timeout} s'
-            return future.result()
+    def spin_until(future, timeout=60):
+        return _spin_until(node, future, timeout)
 
-        def send_goal(goal, timeout=60, resend_s=10):
-            """The goal's handle and its feedback, received in a list of its own.
+    def send_goal(goal):
+        return _send_goal(node, client, goal)
 
-            A goal unanswered after ``resend_s`` is sent again: the first response can be
-            lost to the discovery race (the server sees the client before the client's reader
-            is matched). A lost goal may still run, so each send has its own feedback list.
-            """
-            deadline = time.monotonic() + timeout
-            while True:
-                received = []
-                future = client.send_goal_async(goal, feedback_callback=received.append)
-                until = min(deadline, time.monotonic() + resend_s)
-                while not future.done() and time.monotonic() < until:
-                    rclpy.spin_once(node, timeout_sec=0.1)
-                if future.done() or time.monotonic() >= deadline:
-                    break
-            assert future.done(), f'no goal response within {timeout} s'
-            return future.result(), received
+    goal = ArrangeObjectsAction.Goal(scene_json=json.dumps(_scene()),
+                                     object_classes=['monitor', 'keyboard'], seed=2)
+    handle, feedback = send_goal(goal)
+    assert handle.accepted
+    result = spin_until(handle.get_result_async()).result
+    assert result.success, result.message
+    assert len(result.placements) == 2
+    sweeps = [f.feedback.sweep for f in feedback]
+    total = feedback[-1].feedback.total_sweeps
+    assert total == 12 and sweeps == list(range(1, total + 1))   # gibbs_sweeps:=12, no loss
 
-        goal = ArrangeObjectsAction.Goal(scene_json=json.dumps(_scene()),
-                                         object_classes=['monitor', 'keyboard'], seed=2)
-        handle, feedback = send_goal(goal)
-        assert handle.accepted
-        result = spin_until(handle.get_result_async()).result
-        assert result.success, result.message
-        assert len(result.placements) == 2
-        sweeps = [f.feedback.sweep for f in feedback]
-        total = feedback[-1].feedback.total_sweeps
-        assert total == 12 and sweeps == list(range(1, total + 1))   # gibbs_sweeps:=12, no loss
+    # A bad goal is aborted with the reason.
+    from action_msgs.msg import GoalStatus
+    handle, _ = send_goal(ArrangeObjectsAction.Goal(
+        scene_json=json.dumps(_scene()), object_classes=['monitor'], counts=[1000]))
+    outcome = spin_until(handle.get_result_async())
+    assert outcome.status == GoalStatus.STATUS_ABORTED
+    assert not outcome.result.success and '1000 object instances' in outcome.result.message
 
-        # A bad goal is aborted with the reason.
-        from action_msgs.msg import GoalStatus
-        handle, _ = send_goal(ArrangeObjectsAction.Goal(
-            scene_json=json.dumps(_scene()), object_classes=['monitor'], counts=[1000]))
-        outcome = spin_until(handle.get_result_async())
-        assert outcome.status == GoalStatus.STATUS_ABORTED
-        assert not outcome.result.success and '1000 object instances' in outcome.result.message
+    # A goal cancelled after its first feedback ends cancelled, between two sweeps.
+    many = ArrangeObjectsAction.Goal(scene_json=json.dumps(_scene()), seed=3,
+                                     object_classes=['monitor', 'keyboard', 'mouse', 'book',
+                                                     'pen', 'phone', 'desk_light', 'laptop'],
+                                     counts=[1, 1, 1, 3, 2, 1, 1, 1])
+    handle, first = send_goal(many)
+    deadline = time.monotonic() + 60
+    while not first and time.monotonic() < deadline:
+        rclpy.spin_once(node, timeout_sec=0.05)
+    spin_until(handle.cancel_goal_async())
+    outcome = spin_until(handle.get_result_async())
+    from action_msgs.msg import GoalStatus
+    assert first, 'no feedback before the goal ended'
+    assert outcome.status == GoalStatus.STATUS_CANCELED, outcome.result.message
+    assert not outcome.result.success and 'cancelled after sweep' in outcome.result.message
 
-        # A goal cancelled after its first feedback ends cancelled, between two sweeps.
-        many = ArrangeObjectsAction.Goal(scene_json=json.dumps(_scene()), seed=3,
-                                         object_classes=['monitor', 'keyboard', 'mouse', 'book',
-                                                         'pen', 'phone', 'desk_light', 'laptop'],
-                                         counts=[1, 1, 1, 3, 2, 1, 1, 1])
-        handle, first = send_goal(many)
-        deadline = time.monotonic() + 60
-        while not first and time.monotonic() < deadline:
-            rclpy.spin_once(node, timeout_sec=0.05)
-        spin_until(handle.cancel_goal_async())
-        outcome = spin_until(handle.get_result_async())
-        from action_msgs.msg import GoalStatus
-        assert first, 'no feedback before the goal ended'
-        assert outcome.status == GoalStatus.STATUS_CANCELED, outcome.result.message
-        assert not outcome.result.success and 'cancelled after sweep' in outcome.result.message
-        client.destroy()
-        node.destroy_node()
-    finally:
-        rclpy.shutdown()
+
+@pytest.mark.integration
+def test_goals_at_once_leave_cancel_and_parameters_served(node_process, action_client):
+    # Two executor threads: a running goal and one waiting for the sampler held both, so
+    # a cancel (and every parameter request) waited until the running goal had ended.
+    from action_msgs.msg import GoalStatus
+    from rcl_interfaces.srv import GetParameters
+    from scene_interfaces.action import ArrangeObjects as ArrangeObjectsAction
+
+    from ilcrf_node.node import MAX_ACTIVE_GOALS
+
+    node, client = action_client
+    scene = json.dumps(_scene())
+    long = ArrangeObjectsAction.Goal(scene_json=scene, object_classes=['book'], counts=[150],
+                                     seed=4)
+    short = ArrangeObjectsAction.Goal(scene_json=scene, object_classes=['monitor'], seed=5)
+    running, feedback = _send_goal(node, client, long)
+    deadline = time.monotonic() + 60
+    while not feedback and time.monotonic() < deadline:
+        rclpy.spin_once(node, timeout_sec=0.05)
+    assert feedback, 'no feedback from the running goal'   # it holds the sampler now
+    waiting = [_send_goal(node, client, short)[0] for _ in range(MAX_ACTIVE_GOALS - 1)]
+    assert running.accepted and all(h.accepted for h in waiting)
+    refused, _ = _send_goal(node, client, short)
+    assert not refused.accepted
+    params = node.create_client(GetParameters, 'ilcrf_node/get_parameters')
+    assert params.wait_for_service(timeout_sec=30)
+    answer = _spin_until(node, params.call_async(GetParameters.Request(names=['seed'])))
+    assert answer.values[0].integer_value == 0
+    _spin_until(node, waiting[0].cancel_goal_async())
+    _spin_until(node, running.cancel_goal_async())
+    outcome = _spin_until(node, running.get_result_async())
+    assert outcome.status == GoalStatus.STATUS_CANCELED, outcome.result.message
+    outcome = _spin_until(node, waiting[0].get_result_async())
+    assert outcome.status == GoalStatus.STATUS_CANCELED, outcome.result.message
+    assert 'before it started' in outcome.result.message
+    for handle in waiting[1:]:
+        outcome = _spin_until(node, handle.get_result_async())
+        assert outcome.status == GoalStatus.STATUS_SUCCEEDED, outcome.result.message
+    assert node_process.poll() is None, 'the node died'
