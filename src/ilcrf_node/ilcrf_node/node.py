@@ -286,6 +286,9 @@ class IlcrfNode(Node):
         response.success = True
         response.message = (f'placed {len(classes)} object(s) with {len(result.humans)} '
                             f'sampled human configuration(s)')
+        if len(request.object_clouds):
+            # the interface invites them; say that they changed nothing
+            response.message += '; object_clouds are not used in this release (ignored)'
         response.placements = placements_to_msgs(result, room)
         response.heatmaps = heatmaps_to_msgs(result, room, header, params.heatmap_resolution)
         response.humans = humans_to_msgs(result, library)

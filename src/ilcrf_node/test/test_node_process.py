@@ -167,6 +167,10 @@ def test_arrange_objects_service_answers_and_refuses(node_process):
             assert again.placements[0].pose == ok.placements[0].pose
         on_segments = call(object_classes=['monitor'], **segments())
         assert on_segments.success and on_segments.placements, on_segments.message
+        from scene_interfaces.msg import PlacingItem
+        with_clouds = call(scene_json=scene, object_classes=['monitor'], seed=1,
+                           object_clouds=[PlacingItem(id='monitor_0', item_class='monitor')])
+        assert with_clouds.success and 'object_clouds are not used' in with_clouds.message
 
         from scene_interfaces.srv import LabelScene
         label_client = node.create_client(LabelScene, 'label_scene')
