@@ -432,11 +432,16 @@ def parse_json(text: str, what: str):
     TypeError
         When ``text`` is not a str.
     SceneError
-        On malformed JSON (with line and column) or nesting deeper than Python's recursion
-        limit (a scene is a few levels deep).
+        On malformed JSON (with line and column), nesting deeper than Python's recursion
+        limit (a scene is a few levels deep) or text longer than :data:`MAX_SCENE_FILE_BYTES`.
     """
     if not isinstance(text, str):
         raise TypeError(f'text: expected str, got {type(text).__name__}')
+    # the bound of a scene file holds for JSON sent in a request too (each character is at
+    # least one UTF-8 byte)
+    if len(text) > MAX_SCENE_FILE_BYTES:
+        raise SceneError(f'{what}: {len(text)} characters of JSON, more than the '
+                         f'{MAX_SCENE_FILE_BYTES} bytes accepted for a scene file')
     try:
         return json.loads(text)
     except json.JSONDecodeError as exc:

@@ -140,6 +140,12 @@ def test_device_files_are_not_read():
         load_scene('/dev/zero')
 
 
+def test_scene_json_longer_than_a_scene_file_is_refused():
+    # a 17 MB scene_json was parsed and answered 'missing field(s)'; a file that size is refused
+    with pytest.raises(SceneError, match='more than the 16777216 bytes'):
+        scene_from_json('{"a": "' + 'x' * 17_000_000 + '"}')
+
+
 def test_scene_from_json_wants_text():
     with pytest.raises(TypeError, match='text: expected str'):
         scene_from_json(b'{}')
