@@ -59,6 +59,10 @@ class PerceptionParams:
     edge_max_points: int = 100
 
     def __post_init__(self):
+        # here 0 turns it off (None below); the estimator's own message spoke of None
+        if not self.adaptive_range_m >= 0:
+            raise ValueError(f'adaptive_range_m: expected >= 0 metres (0: off), got '
+                             f'{self.adaptive_range_m!r}')
         # Let the estimator check its own hyperparameters, once, here.
         self.region_growing()._check_params()
         for name in ('feature_stride', 'edge_max_points'):

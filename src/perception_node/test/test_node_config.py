@@ -36,6 +36,8 @@ def test_every_pipeline_parameter_is_declared_with_a_description():
     ({'region_growing.feature_stride': 0}, 'feature_stride'),
     ({'cluster_eps': -1.0}, 'cluster_eps'),
     ({'seed': -1}, 'seed: expected an int >= 0'),
+    ({'region_growing.adaptive_range_m': -1.0},
+     r'adaptive_range_m: expected >= 0 metres \(0: off\)'),
 ])
 def test_bad_parameters_are_refused_naming_them(overrides, match):
     with pytest.raises(ValueError, match=match):
