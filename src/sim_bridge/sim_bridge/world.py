@@ -341,7 +341,10 @@ class SceneWorld:
             When another item rests on it.
         """
         if not any(o.id == item_id for o in self.scene.objects):
-            raise KeyError(f'object_id: no object {item_id!r} in scene {self.scene.scene_id}')
+            furniture = any(f.id == item_id for f in self.scene.furniture)
+            note = f' ({item_id!r} is furniture: only objects are removed)' if furniture else ''
+            raise KeyError(f'object_id: no object {item_id!r} in scene {self.scene.scene_id}'
+                           f'{note}')
         resting = [it.id for it in self.scene.items if it.support == item_id]
         if resting:
             raise SceneError(f'cannot remove {item_id!r}: {", ".join(resting)} rest(s) on it')

@@ -96,6 +96,9 @@ def test_add_and_remove_object_changes_the_truth():
         assert (gt.labels == phone_label).sum() == 0
         with pytest.raises(KeyError, match='no object'):
             world.remove_object('phone_0')
+        # the answer for furniture read as if the id did not exist
+        with pytest.raises(KeyError, match="'desk_0' is furniture: only objects are removed"):
+            world.remove_object('desk_0')
     finally:
         world.close()
 
