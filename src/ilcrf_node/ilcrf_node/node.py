@@ -42,6 +42,8 @@ from dataclasses import dataclass
 from importlib import resources
 
 import rclpy
+from perception_node.callback_guard import (guard_parameter_services, guarded, guarded_parameters,
+                                            internal_error)
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup, ReentrantCallbackGroup
@@ -58,8 +60,6 @@ from .conversions import (heatmaps_to_msgs, humans_to_markers, humans_to_msgs, p
                           request_classes, request_to_scene)
 from .errors import ArrangementError
 from .ilcrf import ILCRF
-from .callback_guard import (guard_parameter_services, guarded, guarded_parameters,
-                             internal_error)
 
 _PARAMETERS = {
     'model_path': ('', 'Trained ILCRF model (.npz); empty: the model shipped with the package.'),
@@ -181,7 +181,12 @@ class IlcrfNode(Node):
     def _load(self, path):
         path = path or default_model_path()
         if self._model_for != path:
-            self._model = ILCRF.load(path)
+            try:
+                self._model = ILCRF.load(path)
+            except (ValueError, KeyError) as exc:
+                # numpy's answer for a file that is no .npz advised unpickling it
+                raise ValueError(f'model_path: {path} is not an ILCRF model (an .npz written '
+                                 f'by ILCRF.save)') from exc
             self._model_for = path
             self.get_logger().info(f'model {path}: {len(self._model.classes_)} object types')
         return self._model

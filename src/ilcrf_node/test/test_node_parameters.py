@@ -46,3 +46,20 @@ def test_bad_run_time_value_is_refused_and_the_old_one_kept(ros_args):
         assert node.get_parameter('heatmap_resolution').value == 0.2
     finally:
         node.destroy_node()
+
+
+def test_a_model_path_of_no_model_is_refused_naming_it(ros_args, tmp_path):
+    # a text file was answered 'This file contains pickled (object) data. If you trust the
+    # file you can load it unsafely ...'
+    ros_args()
+    node = node_module.IlcrfNode()
+    try:
+        text = tmp_path / 'notes.txt'
+        text.write_text('not a model\n')
+        with pytest.raises(ValueError,
+                           match='model_path: .*notes.txt is not an ILCRF model') as err:
+            node._load(str(text))
+        assert 'pickle' not in str(err.value)
+        assert node._load('') is node._model    # the shipped model still loads
+    finally:
+        node.destroy_node()
