@@ -180,7 +180,8 @@ def check_stability(scene: Scene, position, quaternion, object_id=None, points=N
     ------
     ValueError
         On a bad pose or one outside the room, both or neither object given, a degenerate
-        cloud or one with a point farther from its frame than the room's diagonal, thresholds that are not finite and positive, or ``duration_s`` above
+        cloud or one with a point farther from its frame than the room's diagonal,
+        thresholds that are not finite and positive, or ``duration_s`` above
         :data:`MAX_DURATION_S`.
     KeyError
         When ``object_id`` is not an object of the scene.
