@@ -1,5 +1,6 @@
 """Every service, subscription, timer and parameter callback of every node is wrapped by
-callback_guard.py, and so are rclpy's own set_parameters services; the packages' copies of that module are the same to the letter; and the
+perception_node's callback_guard.py, and so are rclpy's own set_parameters services; no other
+package holds a copy of that module; and the
 wrappers answer, drop and throttle as they say (without ROS: a fake logger and clock)."""
 from __future__ import annotations
 
@@ -11,8 +12,7 @@ import pytest
 from service_testing import ErrorLog, injected_bug
 
 SRC = Path(__file__).resolve().parents[1] / 'src'
-COPIES = ('ilcrf_node', 'perception_node', 'placing_node', 'anticipation_node')
-NODES = COPIES + ('sim_bridge',)
+NODES = ('ilcrf_node', 'perception_node', 'placing_node', 'anticipation_node', 'sim_bridge')
 # Node method -> (position of the callback argument, its keyword, the wrapper it must go through)
 WRAPPED = {'create_service': (2, 'callback', 'guarded'),
            'create_subscription': (2, 'callback', 'guarded_callback'),
@@ -28,9 +28,17 @@ def _guard_module():
     return module
 
 
-def test_the_copies_of_callback_guard_are_identical():
-    texts = {pkg: (SRC / pkg / pkg / 'callback_guard.py').read_text() for pkg in COPIES}
-    assert len(set(texts.values())) == 1, 'callback_guard.py differs between the packages'
+def test_every_node_imports_the_one_callback_guard():
+    copies = sorted(str(p.relative_to(SRC)) for p in SRC.glob('*/*/callback_guard.py'))
+    assert copies == ['perception_node/perception_node/callback_guard.py'], copies
+    for pkg in NODES:
+        tree = ast.parse((SRC / pkg / pkg / 'node.py').read_text())
+        modules = {(n.module, n.level) for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)}
+        own = ('callback_guard', 1) if pkg == 'perception_node' else None
+        assert ('perception_node.callback_guard', 0) in modules or own in modules, f'{pkg}/node.py'
+        if pkg != 'perception_node':
+            package_xml = (SRC / pkg / 'package.xml').read_text()
+            assert '<exec_depend>perception_node</exec_depend>' in package_xml, pkg
 
 
 def _callback_argument(call, position, keyword):

@@ -55,6 +55,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import rclpy
+from perception_node.callback_guard import (guard_parameter_services, guarded, guarded_callback,
+                                            guarded_parameters)
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
@@ -69,8 +71,6 @@ from .anticipation_conversion import (frame_to_arrays, futures_to_markers, futur
                                       s_to_stamp)
 from .data_paths import default_data_dir
 from .default_model import default_model_path, learn_default_model
-from .callback_guard import (guard_parameter_services, guarded, guarded_callback,
-                             guarded_parameters)
 from .motion_library import RATE_HZ
 from .skeleton_history import ACCEPTED, RESTARTED, PersonHistories, history_from_frames
 

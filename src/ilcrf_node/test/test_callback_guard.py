@@ -15,7 +15,7 @@ node_module = pytest.importorskip('ilcrf_node.node', reason='scene_interfaces is
 
 from test_node_process import _scene  # noqa: E402
 
-from ilcrf_node.callback_guard import internal_error  # noqa: E402
+from perception_node.callback_guard import internal_error  # noqa: E402
 
 sys.path.append(str(Path(__file__).resolve().parents[3] / 'tests'))
 from service_testing import (INJECTED_PARAMETER_BUG, ErrorLog, injected_bug,  # noqa: E402
@@ -111,13 +111,12 @@ def test_a_parameter_value_of_no_known_type_is_refused_not_fatal(served):
     answer = served.call(SetParameters, '/ilcrf_node/set_parameters',
                          SetParameters.Request(parameters=[bad, good]))
     assert [r.successful for r in answer.results] == [False, True]
-    assert answer.results[0].reason.startswith(
-        'internal error in /ilcrf_node/set_parameters: ValueError: 99 is not a valid '
-        'Parameter.Type; not changed')
+    assert answer.results[0].reason == (
+        'alpha_h: value type 99 is no rcl_interfaces/ParameterType (0-9); not changed')
     late = Parameter('seed', value=9).to_parameter_msg()
     atomic = served.call(SetParametersAtomically, '/ilcrf_node/set_parameters_atomically',
                          SetParametersAtomically.Request(parameters=[late, bad]))
-    assert not atomic.result.successful and 'ValueError: 99' in atomic.result.reason
+    assert not atomic.result.successful and 'value type 99' in atomic.result.reason
     values = served.call(GetParameters, '/ilcrf_node/get_parameters',
                          GetParameters.Request(names=['seed', 'alpha_h'])).values
     assert [values[0].integer_value, values[1].double_value] == [7, 1.0]   # 9 was not set

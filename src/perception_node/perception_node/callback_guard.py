@@ -16,16 +16,17 @@ or a logged, dropped message, and log it with its traceback, so the node keeps r
   the node on a parameter value of no known type before any callback of the node runs.
 
 The errors a callback already handles itself are untouched.  The module imports nothing of
-ROS (the logger and the result type are handed in).  ilcrf_node, perception_node,
-placing_node and anticipation_node each hold this module, the same to the letter
-(ament_python packages share no Python package); sim_bridge, which depends on
-perception_node already, uses perception_node's.
+ROS (the logger and the result type are handed in).  It is the one copy: every node of the
+graph imports it from here (``from perception_node.callback_guard import ...``), and the
+other packages list ``perception_node`` as an ``exec_depend``.
 """
 import functools
 import threading
 import time
 import traceback
 
+#: ``rcl_interfaces/msg/ParameterType`` values (NOT_SET 0 to STRING_ARRAY 9).
+PARAMETER_TYPES = range(0, 10)
 
 def internal_error(response_type, service, exc, logger):
     """Log ``exc`` with its traceback and build the answer to the request that raised it.
@@ -173,8 +174,9 @@ def guard_parameter_services(node, result_type):
     ``Parameter.from_parameter_msg`` and passes on every exception but
     ``ParameterNotDeclaredException``: a ``ParameterValue.type`` that is no parameter type
     (99, say) raises ``ValueError`` and ends the node without an answer.  Wrapped, such a
-    parameter is answered ``successful=False`` with a reason naming the exception, and the
-    error logged with its traceback.  ``set_parameters`` still sets one parameter after
+    parameter is refused (``successful=False``, the reason naming it and its type, a warning
+    logged) before rclpy reads it, and any other exception of the service is answered
+    ``internal error in ...`` with the error logged with its traceback.  ``set_parameters`` still sets one parameter after
     another, as rclpy does, so that the other parameters of the request get their own result;
     ``set_parameters_atomically`` changes no parameter.
 
@@ -208,21 +210,36 @@ def _answering(callback, logger, service, result_type):
             f'internal error in {service}: {type(exc).__name__}: {exc}; not changed (please '
             f'report this with the request)'))
 
+    def untyped(parameters):
+        """A refusal naming the first parameter of no known value type, else None."""
+        for p in parameters:
+            if not PARAMETER_TYPES.start <= p.value.type < PARAMETER_TYPES.stop:
+                logger.warning(f'{service}: refused {p.name!r}, value type {p.value.type}')
+                return result_type(successful=False, reason=(
+                    f'{p.name}: value type {p.value.type} is no rcl_interfaces/ParameterType '
+                    f'({PARAMETER_TYPES.start}-{PARAMETER_TYPES.stop - 1}); not changed'))
+        return None
+
     @functools.wraps(callback)
     def serve(request, response):
         if not hasattr(response, 'results'):     # SetParametersAtomically: all or none
+            answer = type(response)()
+            answer.result = untyped(request.parameters)
+            if answer.result is not None:
+                return answer
             try:
                 return callback(request, response)
             except Exception as exc:  # noqa: BLE001 - the executor would end the node
-                answer = type(response)()
                 answer.result = refusal(exc)
                 return answer
         for parameter in request.parameters:     # SetParameters: one after another
-            try:
-                result = callback(type(request)(parameters=[parameter]),
-                                  type(response)()).results[0]
-            except Exception as exc:  # noqa: BLE001 - the executor would end the node
-                result = refusal(exc)
+            result = untyped([parameter])
+            if result is None:
+                try:
+                    result = callback(type(request)(parameters=[parameter]),
+                                      type(response)()).results[0]
+                except Exception as exc:  # noqa: BLE001 - the executor would end the node
+                    result = refusal(exc)
             response.results.append(result)
         return response
     return serve

@@ -52,12 +52,12 @@ from rclpy.node import Node
 from scene_interfaces.msg import ObjectPlacement
 from scene_interfaces.srv import PlanPlacements
 
+from perception_node.callback_guard import guard_parameter_services, guarded, guarded_parameters
 from placing_node.cloud_models import CloudModelSettings
 from placing_node.clouds import PlacingInputError
 from placing_node.conversion import cloud_points, pose_msg
 from placing_node.features import FeatureSettings
 from placing_node.ranking import PlacementModel, RankSettings, rank_and_screen, shipped_model_path
-from placing_node.callback_guard import guard_parameter_services, guarded, guarded_parameters
 
 _PARAMETERS = {
     'model_path': ('', 'Trained placing model (.npz); empty: the model shipped with the package.'),
