@@ -102,7 +102,13 @@ def request_to_scene(request):
                              f'{exc.colno}: {exc.msg}') from None
         except RecursionError:
             raise ValueError('scene_json: JSON nested deeper than any scene is') from None
-        return _check_room_size(*scene_dict_to_room(data))
+        room, existing = scene_dict_to_room(data)
+        # as for segments: an unknown part label was taken as an obstacle without a word
+        unknown = sorted(set(room.parts.labels) - SEGMENT_LABELS)
+        if unknown:
+            raise ValueError(f'scene_json: unknown furniture part label(s) {unknown[:10]}; '
+                             f'known labels are {sorted(SEGMENT_LABELS)}')
+        return _check_room_size(room, existing)
     segments, scene_labels = request.scene_segments.segments, request.scene_labels.labels
     if len(scene_labels) > MAX_SEGMENTS:
         raise ArrangementError(f'scene_labels: {len(scene_labels)} labels, more than the '

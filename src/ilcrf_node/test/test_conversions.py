@@ -91,6 +91,16 @@ def test_a_room_kilometres_across_is_refused():
         conversions.request_to_scene(ArrangeObjects.Request(scene_json=json.dumps(data)))
 
 
+def test_an_unknown_part_label_in_scene_json_is_refused():
+    # it was taken as an obstacle without a word (as unknown segment labels once were)
+    import json
+    from test_scene_adapter import _scene
+    data = _scene()
+    data['furniture'][0]['parts'][0]['label'] = 'weird'
+    with pytest.raises(ValueError, match=r"unknown furniture part label\(s\) \['weird'\]"):
+        conversions.request_to_scene(ArrangeObjects.Request(scene_json=json.dumps(data)))
+
+
 def test_a_scene_of_too_many_objects_is_refused():
     import json
     from ilcrf_node.errors import ArrangementError
