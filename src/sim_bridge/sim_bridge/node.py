@@ -32,18 +32,18 @@ Moving the camera
 from __future__ import annotations
 
 import json
-import sys
 from dataclasses import dataclass
 
 import numpy as np
 import rclpy
 from geometry_msgs.msg import Pose, PoseStamped
 from perception_node.pointcloud2 import cloud_to_arrays
+from perception_node.node_runner import run_node
 from perception_node.callback_guard import (guard_parameter_services, guarded, guarded_callback,
                                             guarded_parameters)
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
-from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
+from rclpy.executors import MultiThreadedExecutor
 from rclpy.exceptions import InvalidHandle
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
@@ -70,7 +70,7 @@ _PARAMETERS = {
     'camera_target': ([float(v) for v in DEFAULT_CAMERA_TARGET],
                       'Point the camera looks at [x, y, z], metres, world frame.'),
     'noise': (True, 'Apply the Kinect depth noise and disparity quantisation.'),
-    'seed': (0, 'Seed of the depth noise.'),
+    'seed': (0, 'Seed of the depth noise (>= 0).'),
     'publish_images': (True, 'Also publish the colour and depth images and camera info.'),
     'publish_ground_truth': (True, 'Publish sim/ground_truth with every frame.'),
     'textures': (True, 'Procedural textures on floors, walls, wood and fabric of scenes '
@@ -119,6 +119,8 @@ class SimBridgeConfig:
         if self.room_seed < 0 or self.arrangement < 0:
             raise ValueError(f'room_seed, arrangement: expected >= 0, got {self.room_seed}, '
                              f'{self.arrangement}')
+        if self.seed < 0:   # numpy's Generator said only 'expected non-negative integer'
+            raise ValueError(f'seed: expected >= 0, got {self.seed}')
 
 
 def _error_text(exc: BaseException) -> str:
@@ -350,23 +352,7 @@ class SimBridgeNode(Node):
 
 
 def main(args=None):
-    rclpy.init(args=args)
-    node = executor = None
-    try:
-        node = SimBridgeNode()
-        executor = MultiThreadedExecutor(num_threads=2)
-        executor.add_node(node)
-        executor.spin()
-    except KeyboardInterrupt:
-        pass
-    except ExternalShutdownException:
-        sys.exit(1)
-    finally:
-        if executor is not None:
-            executor.shutdown()
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+    run_node(SimBridgeNode, 'sim_bridge', num_threads=2, args=args)
 
 
 if __name__ == '__main__':

@@ -35,3 +35,15 @@ def test_the_camera_alone_moves(sim_bridge):
     moved = [eye[0] + 0.1, eye[1], eye[2]]
     assert sim_bridge.set_parameters([Parameter('camera_eye', value=moved)])[0].successful
     assert sim_bridge._sim.camera_pose[:3, 3] == pytest.approx(moved)
+
+
+def test_a_negative_noise_seed_is_refused_at_start_up_naming_it():
+    # it ended the start-up with 'ValueError: expected non-negative integer', naming nothing
+    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    rclpy.init(args=['--ros-args', '-p', 'seed:=-1', '-p', 'publish_images:=false'],
+               domain_id=50 + os.getpid() % 50)
+    try:
+        with pytest.raises(ValueError, match='seed: expected >= 0, got -1'):
+            node_module.SimBridgeNode()
+    finally:
+        rclpy.shutdown()
