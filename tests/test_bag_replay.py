@@ -60,9 +60,14 @@ def test_recorded_bag_replays_through_perception(launch_graph, tmp_path):
     spinner = threading.Thread(target=executor.spin, daemon=True)
     spinner.start()
     try:
-        played = _bag('play', bag, '--topics', '/camera/depth/points', '--start-delay', 4)
-        assert played.returncode == 0, played.stderr
-        assert wait_for(lambda: len(arrays) >= 1, timeout=60), perception.output()[-3000:]
+        # Under load discovery can outlast the start delay, and the clouds played before the
+        # player and the node have matched are gone: play the bag again (at most 3 times).
+        for _ in range(3):
+            played = _bag('play', bag, '--topics', '/camera/depth/points', '--start-delay', 4)
+            assert played.returncode == 0, played.stderr
+            if wait_for(lambda: len(arrays) >= 1, timeout=30):
+                break
+        assert arrays, perception.output()[-3000:]
         assert all(len(a.segments) > 3 for a in arrays)
     finally:
         executor.shutdown()

@@ -47,19 +47,17 @@ executor never blocks on it.
 """
 from __future__ import annotations
 
-import sys
 import threading
 import time
 import traceback
 from dataclasses import dataclass
 from pathlib import Path
 
-import rclpy
 from perception_node.callback_guard import (guard_parameter_services, guarded, guarded_callback,
                                             guarded_parameters)
+from perception_node.run_node import run_node
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
-from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data
 from scene_interfaces.msg import ActivityAnticipation, ObjectTrack, SkeletonFrame
@@ -409,21 +407,7 @@ class AnticipationNode(Node):
 
 
 def main(args=None):
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = AnticipationNode()
-        executor = MultiThreadedExecutor(num_threads=2)
-        executor.add_node(node)
-        executor.spin()
-    except KeyboardInterrupt:
-        pass
-    except ExternalShutdownException:
-        sys.exit(1)
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+    run_node(AnticipationNode, 'anticipation_node', num_threads=2, args=args)
 
 
 if __name__ == '__main__':

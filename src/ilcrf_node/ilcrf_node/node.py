@@ -36,18 +36,16 @@ from __future__ import annotations
 
 import contextlib
 import math
-import sys
 import threading
 from dataclasses import dataclass
 from importlib import resources
 
-import rclpy
 from perception_node.callback_guard import (guard_parameter_services, guarded, guarded_parameters,
                                             internal_error)
+from perception_node.run_node import run_node
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup, ReentrantCallbackGroup
-from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from scene_interfaces.action import ArrangeObjects as ArrangeObjectsAction
@@ -307,23 +305,7 @@ class IlcrfNode(Node):
 
 
 def main(args=None):
-    rclpy.init(args=args)
-    node = executor = None
-    try:
-        node = IlcrfNode()
-        executor = MultiThreadedExecutor(num_threads=MAX_ACTIVE_GOALS + 2)
-        executor.add_node(node)
-        executor.spin()
-    except KeyboardInterrupt:
-        pass
-    except ExternalShutdownException:
-        sys.exit(1)
-    finally:
-        if executor is not None:
-            executor.shutdown()
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+    run_node(IlcrfNode, 'ilcrf_node', num_threads=MAX_ACTIVE_GOALS + 2, args=args)
 
 
 if __name__ == '__main__':

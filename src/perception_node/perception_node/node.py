@@ -24,16 +24,13 @@ larger than ``max_points`` are refused before they are converted.
 """
 from __future__ import annotations
 
-import sys
 import threading
 from dataclasses import dataclass, fields
 
 import numpy as np
-import rclpy
 from geometry_msgs.msg import PoseStamped
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
-from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data
 from scene_interfaces.msg import SegmentArray
@@ -48,6 +45,7 @@ from .pointcloud2 import PointCloudFormatError, cloud_to_arrays
 from .segment_conversion import segments_to_msg
 from .callback_guard import (guard_parameter_services, guarded, guarded_callback,
                              guarded_parameters)
+from .run_node import run_node
 
 METHODS = {'region_growing': 'smoothness_region_growing',
            'plane_clustering': 'plane_removal_euclidean_clustering'}
@@ -291,23 +289,7 @@ class PerceptionNode(Node):
 
 
 def main(args=None):
-    rclpy.init(args=args)
-    node = executor = None
-    try:
-        node = PerceptionNode()
-        executor = MultiThreadedExecutor(num_threads=2)
-        executor.add_node(node)
-        executor.spin()
-    except KeyboardInterrupt:
-        pass
-    except ExternalShutdownException:
-        sys.exit(1)
-    finally:
-        if executor is not None:
-            executor.shutdown()
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+    run_node(PerceptionNode, 'perception_node', num_threads=2, args=args)
 
 
 if __name__ == '__main__':

@@ -39,20 +39,18 @@ success=False.
 from __future__ import annotations
 
 import os
-import sys
 from dataclasses import dataclass
 
 import numpy as np
 import pybullet as pb
-import rclpy
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
-from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
 from rclpy.node import Node
 from scene_interfaces.msg import ObjectPlacement
 from scene_interfaces.srv import PlanPlacements
 
 from perception_node.callback_guard import guard_parameter_services, guarded, guarded_parameters
+from perception_node.run_node import run_node
 from placing_node.cloud_models import CloudModelSettings
 from placing_node.clouds import PlacingInputError
 from placing_node.conversion import cloud_points, pose_msg
@@ -123,8 +121,10 @@ def _load_model(path) -> PlacementModel:
     try:
         model = PlacementModel.load(path)
     except (OSError, ValueError, KeyError) as exc:   # not an .npz, pickled data, a key missing
+        # numpy's answer for a file that is no .npz advises unpickling it: not passed on
+        why = 'not an .npz file' if 'pickle' in str(exc) else str(exc)
         raise ValueError(f'model_path: {path!r} is no placing model (an .npz of coef, intercept '
-                         f'and tasks written by PlacementModel.save): {exc}') from exc
+                         f'and tasks written by PlacementModel.save): {why}') from exc
     n_features = FeatureSettings().n_features
     if model.coef.shape[1] != n_features:
         raise ValueError(f'model_path: {path!r} weighs {model.coef.shape[1]} features, the node '
@@ -258,23 +258,7 @@ class PlacingNode(Node):
 
 
 def main(args=None):
-    rclpy.init(args=args)
-    node = executor = None
-    try:
-        node = PlacingNode()
-        executor = MultiThreadedExecutor(num_threads=2)
-        executor.add_node(node)
-        executor.spin()
-    except KeyboardInterrupt:
-        pass
-    except ExternalShutdownException:
-        sys.exit(1)
-    finally:
-        if executor is not None:
-            executor.shutdown()
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+    run_node(PlacingNode, 'placing_node', num_threads=2, args=args)
 
 
 if __name__ == '__main__':

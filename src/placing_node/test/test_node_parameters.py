@@ -44,7 +44,7 @@ def test_bad_parameters_are_refused_and_requests_still_answered(tmp_path):
         ('seed', -1, 'seed: expected >= 0'),     # was accepted; every request then failed
         ('n_candidates', 10 ** 9, 'n_candidates: expected at most 2000'),   # a 60 GiB array
         ('model_path', str(tmp_path / 'no_keys.npz'), 'is no placing model'),  # 'internal error'
-        ('model_path', str(tmp_path / 'text.npz'), 'is no placing model'),
+        ('model_path', str(tmp_path / 'text.npz'), 'PlacementModel.save): not an .npz file'),
         ('model_path', str(tmp_path / 'ten.npz'), 'weighs 10 features, the node computes 145'))
     request = _request()
     with serve(node_module.PlacingNode, 'n_candidates:=50') as served:
@@ -52,6 +52,7 @@ def test_bad_parameters_are_refused_and_requests_still_answered(tmp_path):
         for name, value, words in refused:
             result = served.set_parameter(name, value)
             assert not result.successful and words in result.reason, (name, result.reason)
+            assert 'pickle' not in result.reason, result.reason   # numpy's advice to unpickle
         again = served.call(PlanPlacements, 'plan_placements', request)
     assert first.success and again.success, (first.message, again.message)
     # the same request, the same answer (a request counter used to reseed every request)
