@@ -377,7 +377,7 @@ class AnticipationNode(Node):
         try:
             poses, roots, stamp = hist.resampled(self.config.min_history_s)
             futures = self.model.anticipate(poses, roots, horizon, top_k=top_k,
-                                            random_state=int(request.seed))
+                                            random_state=int(request.seed) or self.config.seed)
         except ValueError as e:
             response.message = f'{e}' + (f' (dropped frames: {reasons})' if reasons else '')
             return response

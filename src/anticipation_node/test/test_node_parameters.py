@@ -69,6 +69,31 @@ def test_the_service_answers_with_the_new_default_top_k(anticipation):
     assert len(response.anticipation.futures) == 2
 
 
+def test_a_request_seed_of_0_takes_the_seed_parameter(anticipation):
+    """As horizon_s and top_k of 0, and as arrange_objects' seed of 0."""
+    from scene_interfaces.srv import Anticipate
+
+    from anticipation_node.anticipation_conversion import arrays_to_frame
+
+    deadline = time.monotonic() + 30.0
+    while anticipation.model is None and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert anticipation.model is not None, anticipation.model_error
+    t, joints = arm_swing_sequence(seconds=2.0, seed=5)
+    history = [arrays_to_frame(a, b) for a, b in zip(t, joints)]
+
+    def hands(seed):
+        request = Anticipate.Request(history=history, horizon_s=1.0, top_k=3, seed=seed)
+        response = anticipation._on_anticipate(request, Anticipate.Response())
+        assert response.success, response.message
+        return [[(p.x, p.y, p.z) for p in f.hand_trajectory] for f in response.anticipation.futures]
+
+    seed0, seed4 = hands(0), hands(4)
+    assert seed0 != seed4
+    assert _set(anticipation, 'seed', 4).successful
+    assert hands(0) == seed4 and hands(4) == seed4
+
+
 class _FailingModel:
     """Stands in for a model with a bug: every anticipation raises."""
 
