@@ -31,7 +31,7 @@ class CloudArrays(NamedTuple):
 
     Attributes
     ----------
-    points : (height, width, 3) float32, metres
+    points : (height, width, 3) float32 (or the dtype asked for), metres
         Coordinates; NaN where the sensor has no return. For an unorganised
         cloud height is 1.
     rgb : (height, width, 3) uint8 or None
@@ -83,7 +83,8 @@ def _structured_dtype(msg: PointCloud2, names) -> np.dtype:
                      'itemsize': msg.point_step})
 
 
-def cloud_to_arrays(msg: PointCloud2, max_points: Optional[int] = None) -> CloudArrays:
+def cloud_to_arrays(msg: PointCloud2, max_points: Optional[int] = None,
+                    dtype=np.float32) -> CloudArrays:
     """Read the x, y, z (and rgb) of a PointCloud2 into arrays.
 
     Parameters
@@ -92,11 +93,14 @@ def cloud_to_arrays(msg: PointCloud2, max_points: Optional[int] = None) -> Cloud
         Little-endian cloud with float ``x``, ``y``, ``z`` fields (metres).
     max_points : int, optional
         Refuse clouds with more points than this (bounded memory).
+    dtype : numpy dtype, optional
+        Of the returned points: float32 (the default, as the sensor's), or float64 to
+        keep float64 fields exact.
 
     Returns
     -------
     CloudArrays
-        ``points`` as float32 (a copy, so the message may be released).
+        ``points`` as ``dtype`` (a copy, so the message may be released).
 
     Raises
     ------
@@ -132,11 +136,11 @@ def cloud_to_arrays(msg: PointCloud2, max_points: Optional[int] = None) -> Cloud
             f'data has {len(msg.data)} bytes, expected height * row_step = {height * msg.row_step}')
     color_name = 'rgb' if 'rgb' in names else ('rgba' if 'rgba' in names else None)
     wanted = ['x', 'y', 'z'] + ([color_name] if color_name else [])
-    dtype = _structured_dtype(msg, wanted)
+    layout = _structured_dtype(msg, wanted)
     buffer = np.frombuffer(msg.data, dtype=np.uint8).reshape(height, msg.row_step)
     rows = buffer[:, :width * msg.point_step]
-    view = np.ndarray(shape=(height, width), dtype=dtype, buffer=np.ascontiguousarray(rows).data)
-    points = np.stack([view['x'], view['y'], view['z']], axis=-1).astype(np.float32)
+    view = np.ndarray(shape=(height, width), dtype=layout, buffer=np.ascontiguousarray(rows).data)
+    points = np.stack([view['x'], view['y'], view['z']], axis=-1).astype(dtype)
     rgb = None
     if color_name:
         packed = np.ascontiguousarray(view[color_name]).view(np.uint32) \

@@ -169,3 +169,9 @@ def test_float64_coordinates_and_uint32_colour_are_read():
     back = cloud_to_arrays(msg)
     np.testing.assert_array_equal(back.points[0, :, 0], [1.0, 2.0, 3.0])
     assert (back.rgb[..., 1] == 255).all() and (back.rgb[..., [0, 2]] == 0).all()
+    # float32 by default; dtype=float64 keeps float64 fields exact
+    record['x'] = [1.0 + 1e-12, 2.0, 3.0]
+    msg.data = record.tobytes()
+    assert cloud_to_arrays(msg).points.dtype == np.float32
+    exact = cloud_to_arrays(msg, dtype=np.float64).points
+    assert exact.dtype == np.float64 and exact[0, 0, 0] == 1.0 + 1e-12

@@ -24,24 +24,28 @@ def _fields(*spec):
 
 
 @pytest.mark.parametrize('changes, match', [
-    ({'point_step': 4, 'row_step': 40}, 'field y \\(bytes 4 to 8\\) lies outside point_step 4'),
-    ({'point_step': 0}, 'field x .* lies outside point_step 0'),
-    ({'fields': _fields(('x', 0, F32), ('y', 4, F32), ('z', 20, F32))}, 'field z .* outside point_step 12'),
-    ({'fields': _fields(('x', 0, F64), ('y', 4, F32), ('z', 8, F32))}, 'fields x and y overlap'),
-    ({'fields': _fields(('x', 0, F32), ('y', 0, F32), ('z', 8, F32))}, 'fields x and y overlap'),
+    # perception_node's reader answers each; cloud_points puts the cloud's name first
+    ({'point_step': 4, 'row_step': 40, 'data': b'\x00' * 40},
+     "field 'y' at offset 4 \\(4 bytes\\) does not fit in point_step 4"),
+    ({'point_step': 4, 'row_step': 40}, 'data has 120 bytes, expected height \\* row_step = 40'),
+    ({'point_step': 0}, 'point_step must be positive, got 0'),
+    ({'fields': _fields(('x', 0, F32), ('y', 4, F32), ('z', 20, F32))},
+     "field 'z' at offset 20 .* does not fit in point_step 12"),
+    ({'fields': _fields(('x', 0, F64), ('y', 4, F32), ('z', 8, F32))}, "fields 'x' and 'y' overlap"),
+    ({'fields': _fields(('x', 0, F32), ('y', 0, F32), ('z', 8, F32))}, "fields 'x' and 'y' overlap"),
     ({'fields': _fields(('x', 0, PointField.INT32), ('y', 4, F32), ('z', 8, F32))},
-     'field x must be float32 or float64'),
-    ({'fields': _fields(('x', 0, F32), ('y', 4, F32))}, "expected fields x, y, z, got \\['x', 'y'\\]"),
+     "field 'x': datatype 5 \\(int32\\) is not read; expected one of \\['float32', 'float64'\\]"),
+    ({'fields': _fields(('x', 0, F32), ('y', 4, F32))},
+     "cloud has no field\\(s\\) \\['z'\\]; fields are \\['x', 'y'\\]"),
     ({'is_bigendian': True}, 'big-endian'),
-    ({'row_step': 0}, 'data size'),
-    ({'data': b'\x00' * 5}, 'data size'),
+    ({'row_step': 0}, 'row_step 0 is less than width \\* point_step = 120'),
+    ({'data': b'\x00' * 5}, 'data has 5 bytes'),
     ({'width': 10 ** 9}, '1000000000 points, more than the 500000 read from one cloud'),
-    # was "fields x and y overlap": the second x hid the first
     ({'fields': _fields(('x', 0, F32), ('x', 4, F32), ('y', 4, F32), ('z', 8, F32))},
-     'expected one field x of count 1, got 2'),
+     "fields \\['x'\\] appear more than once"),
     ({'fields': [PointField(name='x', offset=0, datatype=F32, count=3)]
       + _fields(('y', 4, F32), ('z', 8, F32))},
-     'expected one field x of count 1, got 1 \\(count 3\\)'),
+     "field 'x': count 3, expected 1"),
 ])
 def test_malformed_clouds_are_refused_by_name(changes, match):
     with pytest.raises(PlacingInputError, match=f'^area cloud: {match}'):

@@ -184,10 +184,10 @@ def test_malformed_oversized_and_misframed_clouds_are_refused(client_node, node_
     misframed.header.frame_id = 'map'
     misframed.objects[0].cloud.header.frame_id = 'camera'
     for request, words in (
-            (short_step, 'object cloud: field y (bytes 4 to 8) lies outside point_step 4'),
-            (no_z, "area cloud: expected fields x, y, z, got ['x', 'y']"),
-            (ints, 'object cloud: field z must be float32 or float64'),
-            (short_data, 'object cloud: data size does not match'),
+            (short_step, 'object cloud: data has 4800 bytes, expected height * row_step = 1600'),
+            (no_z, "area cloud: cloud has no field(s) ['z']; fields are ['x', 'y']"),
+            (ints, "object cloud: field 'z': datatype 5 (int32) is not read"),
+            (short_data, 'object cloud: data has 100 bytes, expected height * row_step = 4800'),
             (_request([_box()], [huge_area]), 'area cloud: 500001 points, more than the 500000 read from one cloud'),
             (_request([dense_object], [_plane()]), '20001 points, more than the 20000 accepted'),
             (misframed, "frames differ (request header 'map', object cloud 'camera', area cloud ''")):
