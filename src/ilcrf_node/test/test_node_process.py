@@ -206,9 +206,17 @@ def test_arrange_objects_action_gives_feedback_every_sweep_and_cancels(action_cl
     result = spin_until(handle.get_result_async()).result
     assert result.success, result.message
     assert len(result.placements) == 2
+    # Feedback that follows the result closely may arrive after it: listen a little longer.
+    deadline = time.monotonic() + 2.0
+    while len(feedback) < 12 and time.monotonic() < deadline:
+        rclpy.spin_once(node, timeout_sec=0.05)
     sweeps = [f.feedback.sweep for f in feedback]
-    total = feedback[-1].feedback.total_sweeps
-    assert total == 12 and sweeps == list(range(1, total + 1))   # gibbs_sweeps:=12, no loss
+    assert {f.feedback.total_sweeps for f in feedback} == {12}    # gibbs_sweeps:=12
+    # One message a sweep, in order. The feedback topic is reliable with a history of 10
+    # (rclpy's default): on a loaded machine a sample the writer's history dropped before
+    # it was acknowledged is lost (seen once in ~30 runs), so a gap is allowed, not disorder.
+    assert sweeps == sorted(set(sweeps)) and set(sweeps) <= set(range(1, 13)), sweeps
+    assert len(sweeps) >= 9 and sweeps[-1] == 12, sweeps
 
     # A bad goal is aborted with the reason.
     from action_msgs.msg import GoalStatus
