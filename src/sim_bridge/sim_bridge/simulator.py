@@ -219,8 +219,14 @@ class Simulator:
                 f'{eye[2]:.2f}) m')
 
     def load_file(self, path) -> str:
-        """Load a scene file (see :meth:`load`); raises SceneError or OSError."""
-        return self.load(load_scene(path))
+        """Load a scene file (see :meth:`load`); raises SceneError (naming ``path`` when the
+        file cannot be read)."""
+        try:
+            scene = load_scene(path)
+        except OSError as exc:
+            raise SceneError(f'path: cannot read the scene file {str(path)!r}: '
+                             f'{exc.strerror or exc}') from exc
+        return self.load(scene)
 
     def load_json(self, text: str) -> str:
         """Load a scene given as JSON text (see :meth:`load`)."""

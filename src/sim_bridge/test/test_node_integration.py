@@ -119,9 +119,11 @@ def test_services_work_and_bad_input_is_answered(probe, node_process):
 
     for request, words in ((LoadScene.Request(), 'exactly one'),
                            (LoadScene.Request(scene_json='{"format": '), 'malformed JSON'),
-                           (LoadScene.Request(path='/nonexistent/scene.json'), 'No such file')):
+                           (LoadScene.Request(path='/nonexistent/scene.json'),
+                            "path: cannot read the scene file '/nonexistent/scene.json': No such file")):
         answer = _call(node, LoadScene, '/load_scene', request)
         assert not answer.success and words in answer.message, answer.message
+        assert '[Errno' not in answer.message, answer.message
 
     twin = dict(scene['furniture'][0], id='twin_of_' + scene['furniture'][0]['id'])
     overlapping = dict(scene, furniture=scene['furniture'] + [twin])
