@@ -317,26 +317,26 @@ class AnticipationNode(Node):
                 if self._stop:
                     return      # the node is being destroyed: the rest of the batch is dropped
                 try:
-                    futures = self.model.anticipate(poses, roots, config.horizon_s,
-                                                    top_k=config.top_k,
-                                                    random_state=config.seed)
+                    self._anticipate_and_publish(config, pid, poses, roots, stamp, frame)
                 except ValueError as e:
                     self.get_logger().warn(f'anticipation of {pid!r} skipped: {e}',
                                            throttle_duration_sec=5.0)
-                    continue
                 except Exception:  # a bug: say so loudly, keep anticipating for everyone else
                     self.get_logger().error(f'anticipation of {pid!r} failed:\n{traceback.format_exc()}',
                                             throttle_duration_sec=5.0)
-                    continue
-                header = Header(stamp=s_to_stamp(stamp), frame_id=frame)
-                with self._lock:
-                    objects = sorted(self._objects)
-                self._pub.publish(futures_to_msg(futures, header, pid, config.horizon_s,
-                                                 objects))
-                if self._markers.get_subscription_count() > 0:
-                    # two periods: at rate_hz below 1 Hz a fixed 1 s left RViz blank in between
-                    self._markers.publish(futures_to_markers(futures, header, pid,
-                                                             lifetime_s=2.0 / config.rate_hz))
+
+    def _anticipate_and_publish(self, config, pid, poses, roots, stamp, frame):
+        """One person's futures on ``anticipations`` (and markers): the worker's unit of work."""
+        futures = self.model.anticipate(poses, roots, config.horizon_s, top_k=config.top_k,
+                                        random_state=config.seed)
+        header = Header(stamp=s_to_stamp(stamp), frame_id=frame)
+        with self._lock:
+            objects = sorted(self._objects)
+        self._pub.publish(futures_to_msg(futures, header, pid, config.horizon_s, objects))
+        if self._markers.get_subscription_count() > 0:
+            # two periods: at rate_hz below 1 Hz a fixed 1 s left RViz blank in between
+            self._markers.publish(futures_to_markers(futures, header, pid,
+                                                     lifetime_s=2.0 / config.rate_hz))
 
     # ---------------------------------------------------------------- service
     def _on_anticipate(self, request, response):
