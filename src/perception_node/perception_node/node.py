@@ -211,20 +211,24 @@ class PerceptionNode(Node):
                 if not self._running:
                     return
                 msg, self._pending = self._pending, None
+            if not self.context.ok():
+                return  # shutting down: the publishers are gone
             try:
-                segments, points, labels = self.segment(msg)
+                self._segment_and_publish(msg)
             except (PointCloudFormatError, ValueError, TypeError) as exc:
                 self.get_logger().warning(f'dropped a cloud: {exc}', throttle_duration_sec=5.0)
-                continue
             except Exception as exc:  # a bug: say so loudly, keep serving
                 self.get_logger().error(f'segmentation failed: {exc!r}', throttle_duration_sec=5.0)
-                continue
-            if not self.context.ok():
-                return  # shutting down: the publisher is gone
-            self._publisher.publish(segments)
-            if self._markers.get_subscription_count() > 0:
-                self._markers.publish(segments_to_markers(points, labels, msg.header,
-                                                          stride=self.config.marker_stride))
+
+    def _segment_and_publish(self, msg: PointCloud2):
+        """Segments of one cloud on ``segments`` (and markers): the worker's unit of work."""
+        segments, points, labels = self.segment(msg)
+        if not self.context.ok():
+            return  # shut down while segmenting
+        self._publisher.publish(segments)
+        if self._markers.get_subscription_count() > 0:
+            self._markers.publish(segments_to_markers(points, labels, msg.header,
+                                                      stride=self.config.marker_stride))
 
     def _viewpoint(self, header) -> np.ndarray:
         pose = self._pose

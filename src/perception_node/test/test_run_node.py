@@ -32,6 +32,10 @@ class Buggy(Node):
 class Interrupted(Node):
     def __init__(self):
         super().__init__('interrupted_node')
+        self._timer = self.create_timer(0.01, self.announce)
+
+    def announce(self):
+        self._timer.cancel()
         print('spinning', flush=True)
 
     def destroy_node(self):
