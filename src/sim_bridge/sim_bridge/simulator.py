@@ -184,12 +184,33 @@ class Simulator:
         the one :meth:`load` would build from the scene as edited.
         """
         self._edits += 1
-        if self._edits < self.rebuild_after_edits:
-            return
-        world = SceneWorld(self._world.scene, textures=self.textures)
+        if self._edits >= self.rebuild_after_edits:
+            self._rebuild(self._world.scene)
+
+    def _rebuild(self, scene):
+        """Swap in a world built from ``scene`` (lock held); the Kinect keeps its noise."""
+        world = SceneWorld(scene, textures=self.textures)
         old, self._world, self._edits = self._world, world, 0
         self._kinect.client_id = world.client_id
         old.close()
+
+    def _edit(self, change, *args):
+        """Apply an object edit of the world (lock held), whole or not at all.
+
+        The world's own refusals (SceneError, KeyError) come before it changes anything. Any
+        other error may come half-way (the scene edited, its body not yet made): the world is
+        then rebuilt from the scene as it was before the edit, and the error passed on.
+        """
+        before = self._world.scene
+        try:
+            change(*args)
+        except (SceneError, KeyError):
+            raise
+        except Exception:
+            self._rebuild(before)
+            raise
+        self._scene_json = scene_to_json(self._world.scene)
+        self._count_edit()
 
     def load(self, scene: Scene) -> str:
         """Replace the world by a scene; the camera goes to a view of the new room.
@@ -294,9 +315,7 @@ class Simulator:
                              'a scene first')
         item = item_from_dict(parse_json(item_json, 'item'), 'object')
         with self._lock:
-            self._world.add_object(item)
-            self._scene_json = scene_to_json(self._world.scene)
-            self._count_edit()
+            self._edit(self._world.add_object, item)
         return f'added {item.id} ({item.category}) on {item.support}'
 
     def remove_object(self, object_id: str) -> str:
@@ -304,9 +323,7 @@ class Simulator:
         if self.scene is None:
             raise SceneError('remove_object: the tabletop demo has no scene objects to remove')
         with self._lock:
-            self._world.remove_object(object_id)
-            self._scene_json = scene_to_json(self._world.scene)
-            self._count_edit()
+            self._edit(self._world.remove_object, object_id)
         return f'removed {object_id}'
 
     def check_stability(self, position, quaternion, object_id=None, points=None,

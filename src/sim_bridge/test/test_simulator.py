@@ -164,3 +164,34 @@ def test_editing_one_scene_for_long_keeps_the_world_bounded():
 def test_rebuild_after_edits_is_checked():
     with pytest.raises(ValueError, match='rebuild_after_edits: expected an integer >= 1'):
         Simulator(rebuild_after_edits=0)
+
+
+def test_an_edit_that_fails_half_way_leaves_the_scene_as_it_was(monkeypatch):
+    """A bug after the world took the edited scene, before it made the body: the world is
+    rebuilt from the scene before the edit (it used to keep an object it never showed)."""
+    sim = Simulator(noise=False)
+    try:
+        sim.generate('office', 3, 1)
+        leaf = _leaf_object(sim)
+
+        def fail(*args, **kwargs):
+            raise RuntimeError('injected half-way failure')
+
+        sim.remove_object(leaf['id'])
+        before_json, before_ids = sim.scene_json, [o.id for o in sim.scene.objects]
+        monkeypatch.setattr(sim._world, '_add_item', fail)   # this world's, not the rebuilt one's
+        with pytest.raises(RuntimeError, match='injected'):
+            sim.add_object(json.dumps(leaf))
+        monkeypatch.undo()
+        assert [o.id for o in sim.scene.objects] == before_ids and sim.scene_json == before_json
+        assert leaf['id'] not in sim.capture().instance_names
+        assert 'added' in sim.add_object(json.dumps(leaf))    # the world still edits
+        assert leaf['id'] in sim.capture().instance_names
+        monkeypatch.setattr('sim_bridge.world.pb.removeBody', fail)
+        with pytest.raises(RuntimeError, match='injected'):
+            sim.remove_object(leaf['id'])
+        monkeypatch.undo()
+        assert leaf['id'] in [o.id for o in sim.scene.objects]
+        assert leaf['id'] in sim.capture().instance_names
+    finally:
+        sim.close()
