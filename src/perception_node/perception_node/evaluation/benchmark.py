@@ -31,6 +31,7 @@ import numpy as np
 from ..pipeline import PerceptionParams, segment_scene
 from ..plane_clustering import PlaneClusteringParams, segment_planes_and_clusters
 from .baselines import dbscan_segmentation
+from .cli import prepare_output
 from .frames import room_frames
 
 KINECT_HZ = 30.0
@@ -117,6 +118,7 @@ def main(argv=None):
     args = parser.parse_args(argv)
     if args.frames < 1 or args.repeats < 1:
         parser.error('--frames and --repeats must be >= 1')
+    prepare_output(parser, '--json', args.json)
     n_frames, repeats = (3, 3) if args.quick else (args.frames, args.repeats)
     from sim_bridge.scene_format import ROOM_TYPES
     frames = []

@@ -30,6 +30,7 @@ import numpy as np
 
 from ..features import NODE_FEATURE_NAMES
 from ..pipeline import PerceptionParams, segment_scene
+from .cli import prepare_output, require_shared_data
 from .frames import room_frames
 
 GEOMETRIC = ('horizontalExtent', 'zExtent', 'centroid_z', 'normal_z', 'linearness',
@@ -125,7 +126,11 @@ def main(argv=None):
     parser.add_argument('--quick', action='store_true', help='1 room per type, 2 views')
     parser.add_argument('--json', help='write the comparison rows to this JSON file')
     args = parser.parse_args(argv)
-    data_dir = args.data_dir or default_data_dir()
+    data_dir = require_shared_data(parser, args.data_dir or default_data_dir(),
+                                   *(f'cornell_rgbd_scenes/{name}' for name in (
+                                       'labels.txt', 'office_data_nodefeats.txt',
+                                       'home_data_nodefeats.txt')))
+    prepare_output(parser, '--json', args.json)
     names, c_classes, c_values = load_cornell(data_dir)
     if names != NODE_FEATURE_NAMES:
         print(f'column names differ from the data set header:\n ours {NODE_FEATURE_NAMES}\n '

@@ -27,6 +27,7 @@ import numpy as np
 from ..pipeline import PerceptionParams, segment_scene
 from ..plane_clustering import PlaneClusteringParams, segment_planes_and_clusters
 from .baselines import dbscan_segmentation
+from .cli import prepare_output
 from .frames import room_frames
 from .metrics import SegmentationScores, add, rates, score
 
@@ -147,6 +148,8 @@ def main(argv=None):
     args = parser.parse_args(argv)
     if args.rooms < 1 or args.views < 1:
         parser.error('--rooms and --views must be >= 1')
+    prepare_output(parser, '--json', args.json)
+    prepare_output(parser, '--figure', args.figure)
     rooms, views = (1, 2) if args.quick else (args.rooms, args.views)
     from sim_bridge.scene_format import ROOM_TYPES
     offset = DEV_SEED_OFFSET if args.dev else 0
