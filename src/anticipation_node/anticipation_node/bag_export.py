@@ -20,6 +20,8 @@ import numpy as np
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
+from perception_node.evaluation.cli import prepare_output, require_shared_data
+
 from .data_paths import default_data_dir
 from .utkinect import load_utkinect
 
@@ -88,6 +90,8 @@ def main(argv=None):
     args = ap.parse_args(argv)
     if args.out.exists():
         ap.error(f"--out: {args.out} exists; remove it or choose another bag directory")
+    require_shared_data(ap, args.data_dir, "utkinect/joints/actionLabel_modified.txt")
+    prepare_output(ap, "--out", args.out)
     seqs = load_utkinect(args.data_dir)
     if args.sequences:
         unknown = set(args.sequences) - {s.name for s in seqs}

@@ -20,6 +20,8 @@ import argparse
 from importlib import resources
 from pathlib import Path
 
+from perception_node.evaluation.cli import prepare_output, require_shared_data
+
 from .data_paths import default_data_dir
 
 __all__ = ["default_model_path", "learn_default_model", "main"]
@@ -64,8 +66,9 @@ def main(argv=None):
     ap.add_argument("--out", type=Path, default=Path(__file__).resolve().parent / "data"
                     / "default_model.npz")
     args = ap.parse_args(argv)
+    require_shared_data(ap, args.data_dir, "utkinect/joints/actionLabel_modified.txt")
+    prepare_output(ap, "--out", args.out)
     model = learn_default_model(args.data_dir, random_state=args.seed)
-    args.out.parent.mkdir(parents=True, exist_ok=True)
     model.save(args.out)
     print(f"wrote {args.out} ({args.out.stat().st_size / 1e6:.2f} MB): "
           f"{len(model.library_.descriptors_)} motion windows, human-term weight "

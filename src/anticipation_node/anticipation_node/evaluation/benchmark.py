@@ -14,6 +14,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from perception_node.evaluation.cli import require_shared_data
 
 from ..data_paths import default_data_dir
 
@@ -113,6 +114,8 @@ def main(argv=None):
                     help="only time N start-ups of anticipation_node with the shipped model "
                          "(launch to first successful anticipate answer; needs ROS 2)")
     args = ap.parse_args(argv)
+    labels = () if args.hand_only or args.node_startup else ("cad120/segments_with_2d_boxes.json.gz",)
+    require_shared_data(ap, args.data_dir, "utkinect/joints/actionLabel_modified.txt", *labels)
     if args.node_startup:
         res = np.asarray(node_startup(args.data_dir, args.node_startup))
         print(f"anticipation_node, shipped model, {len(res)} start-ups: service first answers "

@@ -22,6 +22,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from perception_node.evaluation.cli import prepare_output, require_shared_data
 
 from ..activity_anticipation import ActivityAnticipator, frame_label_distribution
 from ..cad120 import FRAME_RATE_HZ, load_cad120_boxes
@@ -104,6 +105,8 @@ def main(argv=None):
                          "Subject1:calibration='\"cross-fit\"'")
     ap.add_argument("--out", type=Path, default=None, help="JSON file of all metrics")
     args = ap.parse_args(argv)
+    require_shared_data(ap, args.data_dir, "cad120/segments_with_2d_boxes.json.gz")
+    prepare_output(ap, "--out", args.out)
     extra = {}
     for item in args.param:
         name, _, value = item.partition("=")

@@ -17,6 +17,7 @@ import json
 from pathlib import Path
 
 import numpy as np
+from perception_node.evaluation.cli import prepare_output, require_input, require_shared_data
 
 from ..data_paths import default_data_dir
 
@@ -119,7 +120,12 @@ def main(argv=None):
     ap.add_argument("--cad-json", type=Path, default=None)
     ap.add_argument("--quick", action="store_true", help="smaller latent-space fit")
     args = ap.parse_args(argv)
-    args.figures_dir.mkdir(parents=True, exist_ok=True)
+    require_shared_data(ap, args.data_dir, "utkinect/joints/actionLabel_modified.txt")
+    for option, path, program in (("--utkinect-json", args.utkinect_json, "utkinect_trajectories"),
+                                  ("--cad-json", args.cad_json, "cad120_labels")):
+        require_input(ap, option, path, "make it with: python -m "
+                      f"anticipation_node.evaluation.{program} --out {path}")
+    prepare_output(ap, "--figures-dir", args.figures_dir, folder=True)
     latent_figure(args.data_dir, args.figures_dir / "anticipation_latent_spaces.png", args.seed,
                   args.quick)
     if args.utkinect_json:

@@ -18,6 +18,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from perception_node.evaluation.cli import prepare_output, require_shared_data
 
 from ..data_paths import default_data_dir
 from ..hand_anticipation import HandTrajectoryAnticipator, NearestNeighbourFuture
@@ -76,6 +77,8 @@ def main(argv=None):
     ap.add_argument("--free-poses", action="store_true",
                     help="ablation: Eq. 6.9 poses free in 42-D (keep_bones=False)")
     args = ap.parse_args(argv)
+    require_shared_data(ap, args.data_dir, "utkinect/joints/actionLabel_modified.txt")
+    prepare_output(ap, "--out", args.out)
 
     data = uniform_sequences(args.data_dir)
     folds = make_folds({u.group for u, _ in data}, args.folds, args.seed)
