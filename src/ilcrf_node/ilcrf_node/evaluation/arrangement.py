@@ -32,12 +32,14 @@ import time
 from pathlib import Path
 
 import numpy as np
+from perception_node.evaluation.cli import prepare_output, require_input
 
 from ..arrangement_metrics import placement_errors
 from ..baselines import METHOD_LABELS, METHODS, HumanObjArranger, make_method
 from ..ilcrf import ILCRF
 from ..scene_adapter import generate_labelled_rooms, load_scene_files
 from ..skeleton import default_data_dir
+from .train_default_model import SCENE_DIR_HOW
 
 SCENARIOS = ('partial', 'empty')
 
@@ -204,7 +206,10 @@ def build_parser():
 
 
 def main(argv=None):
-    args = build_parser().parse_args(argv)
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    require_input(parser, '--scene-dir', args.scene_dir, SCENE_DIR_HOW)
+    prepare_output(parser, '--out', args.out)
     if args.quick:
         args.arrangements = min(args.arrangements, 2)
         args.max_classes = 1
@@ -247,7 +252,6 @@ def main(argv=None):
                     f"{s} {np.mean(per[s]['location']):.2f} ± {np.std(per[s]['location']):.2f} m"
                     for s in args.scenarios), flush=True)
     if args.out is not None:
-        args.out.parent.mkdir(parents=True, exist_ok=True)
         args.out.write_text(json.dumps(report, indent=1, default=str))
 
 

@@ -14,6 +14,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from perception_node.evaluation.cli import require_input
 
 from ..ilcrf import ILCRF
 from ..scene_adapter import generate_labelled_rooms
@@ -33,6 +34,8 @@ def main(argv=None):
     parser.add_argument('--data-dir', type=Path, default=default_data_dir(),
                         help='shared data folder (unused: the rooms are generated)')
     args = parser.parse_args(argv)
+    require_input(parser, '--model', args.model,
+                  'make it with: python -m ilcrf_node.evaluation.train_default_model')
     model = ILCRF.load(args.model)
     model.n_test_iter, model.burn_in = args.sweeps, max(1, args.sweeps // 4)
     counts = (('office', 1),) if args.quick else (('office', 1), ('kitchen', 1),

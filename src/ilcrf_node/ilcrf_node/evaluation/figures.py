@@ -24,6 +24,7 @@ import matplotlib
 matplotlib.use('Agg')
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from perception_node.evaluation.cli import prepare_output, require_input  # noqa: E402
 
 from ..affordance import location_features, log_location_from, relative_features  # noqa: E402
 from ..ilcrf import ILCRF  # noqa: E402
@@ -228,7 +229,15 @@ def main(argv=None):
                         help='shared data folder (unused: the rooms are generated)')
     parser.add_argument('--only-sweeps', action='store_true', help='only the two sweep plots')
     args = parser.parse_args(argv)
-    args.out_dir.mkdir(parents=True, exist_ok=True)
+    if not args.only_sweeps:
+        require_input(parser, '--model', args.model,
+                      'make it with: python -m ilcrf_node.evaluation.train_default_model')
+    for option, path, sweep in (('--k-sweep', args.k_sweep, 'K'),
+                                ('--alpha-sweep', args.alpha_sweep, 'alpha_h')):
+        require_input(parser, option, path,
+                      f'make it with: python -m ilcrf_node.evaluation.arrangement --sweep {sweep} '
+                      f'--out {path}')
+    prepare_output(parser, '--out-dir', args.out_dir, folder=True)
     if args.only_sweeps:
         _sweep_figures(args)
         return

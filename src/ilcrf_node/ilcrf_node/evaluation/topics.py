@@ -11,6 +11,7 @@ import json
 from pathlib import Path
 
 import numpy as np
+from perception_node.evaluation.cli import prepare_output
 
 from ..ilcrf import ILCRF
 from ..scene_adapter import generate_labelled_rooms
@@ -28,6 +29,7 @@ def main(argv=None):
     parser.add_argument('--data-dir', type=Path, default=default_data_dir(),
                         help='shared data folder (unused: the rooms are generated)')
     args = parser.parse_args(argv)
+    prepare_output(parser, '--out', args.out)
     if args.quick:
         rooms = generate_labelled_rooms((('office', 2), ('kitchen', 2), ('living_room', 2)),
                                         n_arrangements=2)
@@ -49,7 +51,6 @@ def main(argv=None):
         print('  ' + ', '.join(members))
     print('topics per sweep:', report['n_topics_trace'])
     if args.out is not None:
-        args.out.parent.mkdir(parents=True, exist_ok=True)
         args.out.write_text(json.dumps(report, indent=1))
         np.savez(args.out.with_suffix('.npz'), topic_theta=model.topic_theta_,
                  class_topic=model.class_topic_, classes=np.array(model.classes_))

@@ -14,9 +14,14 @@ import json
 import sys
 from pathlib import Path
 
+from perception_node.evaluation.cli import prepare_output, require_input
+
 from ..ilcrf import ILCRF
 from ..scene_adapter import generate_labelled_rooms, load_scene_files
 from ..skeleton import default_data_dir
+
+#: How to get a ``--scene-dir`` (the programs that take one refuse a missing one with it).
+SCENE_DIR_HOW = 'a folder of sim_bridge scene JSON files; without --scene-dir the rooms are generated'
 
 
 def main(argv=None):
@@ -31,6 +36,8 @@ def main(argv=None):
     parser.add_argument('--out', type=Path,
                         default=Path(__file__).resolve().parents[1] / 'data' / 'default_model.npz')
     args = parser.parse_args(argv)
+    require_input(parser, '--scene-dir', args.scene_dir, SCENE_DIR_HOW)
+    prepare_output(parser, '--out', args.out)
     if args.scene_dir is not None:
         rooms = load_scene_files(sorted(args.scene_dir.glob('*.json')))
     elif args.quick:
