@@ -5,7 +5,6 @@
 """
 
 import argparse
-import os
 import time
 from dataclasses import replace
 
@@ -13,6 +12,31 @@ import numpy as np
 
 from placing_node.candidates import CandidateSettings
 from placing_node.dataset import DatasetSettings, build_dataset
+
+
+# The start-up checks of the programs are perception_node's; it is imported when a program
+# runs, not with the module, so that placing_node's modules import with this package alone
+# (test_ros_free).
+
+def require_dataset(parser, path, recipe='--seed 0'):
+    """Return the data set ``path`` (``--data``), or end with ``parser.error`` (exit 2) naming
+    the ``build_dataset`` command (``recipe``: its seed and size options) that makes it."""
+    from perception_node.evaluation.cli import require_input
+    return require_input(parser, '--data', path, 'make it with: python -m '
+                         f'placing_node.evaluation.build_dataset {recipe} --out {path}')
+
+
+def require_model(parser, path):
+    """Return the saved model ``path`` (``--model``), or end with ``parser.error`` (exit 2)."""
+    from perception_node.evaluation.cli import require_input
+    return require_input(parser, '--model', path, 'make it with: python -m '
+                         f'placing_node.evaluation.train_model --out {path}')
+
+
+def prepare_output(parser, option, path):
+    """Make the folder of the output ``path`` before the work, or ``parser.error`` (exit 2)."""
+    from perception_node.evaluation.cli import prepare_output as prepare
+    return prepare(parser, option, path)
 
 
 def main(argv=None):
@@ -27,12 +51,12 @@ def main(argv=None):
     args = parser.parse_args(argv)
     if not 0 <= args.canonical_fraction <= 1:
         parser.error(f'--canonical-fraction: expected [0, 1], got {args.canonical_fraction}')
+    prepare_output(parser, '--out', args.out)
     per_split = 100 if args.quick else args.per_split
     settings = replace(DatasetSettings(), per_split=per_split,
                        candidates=replace(CandidateSettings(), canonical_fraction=args.canonical_fraction))
     t0 = time.time()
     data = build_dataset(args.seed, settings, log=lambda m: print(m, flush=True))
-    os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
     np.savez_compressed(args.out, **data)
     c = data['counts']
     print(f'sampled {c[:, 2].sum()}, colliding {c[:, 3].sum()}, kept {c[:, 4].sum()}, '

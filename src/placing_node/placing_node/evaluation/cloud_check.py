@@ -31,7 +31,6 @@ stability of those returned).
 
 import argparse
 import json
-import os
 import time
 
 import numpy as np
@@ -40,6 +39,7 @@ from placing_node import catalog
 from placing_node.candidates import sample_candidates
 from placing_node.cloud_models import CloudModelSettings, CloudStabilityChecker
 from placing_node.dataset import perceive
+from placing_node.evaluation.build_dataset import prepare_output, require_model
 from placing_node.evaluation.robot import TABLE_7_3_TASKS
 from placing_node.labeller import LabelSettings, StabilityLabeller
 from placing_node.preferences import preferred
@@ -149,6 +149,8 @@ def main(argv=None):
                         help='only these pairs (default: all 27), e.g. martini_glass|stemware_holder')
     parser.add_argument('--out', default='out/placing/cloud_check.json')
     args = parser.parse_args(argv)
+    require_model(parser, args.model)
+    prepare_output(parser, '--out', args.out)
     variants = {v: VARIANTS[v] for v in args.variants}
     rng = np.random.default_rng(args.seed)
     pairs = catalog.PAIRS
@@ -171,7 +173,6 @@ def main(argv=None):
     model = PlacementModel.load(args.model)
     requests = [time_request(*task.split('|'), model, rng, known_pair=not args.vote)
                 for task in TABLE_7_3_TASKS[:args.requests]]
-    os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
     with open(args.out, 'w') as f:
         json.dump({'seed': args.seed, 'per_pair': n, 'summary': summary, 'rows': rows, 'requests': requests},
                   f, indent=1)

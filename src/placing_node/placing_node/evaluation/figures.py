@@ -14,6 +14,7 @@ import numpy as np  # noqa: E402
 
 from placing_node import catalog  # noqa: E402
 from placing_node.dataset import load_dataset, perceive  # noqa: E402
+from placing_node.evaluation.build_dataset import require_dataset  # noqa: E402
 from placing_node.evaluation.robot import train_model  # noqa: E402
 from placing_node.ranking import RankSettings, rank_placements  # noqa: E402
 
@@ -74,6 +75,8 @@ def main(argv=None):
     parser.add_argument('--quick', action='store_true', help='only the clouds figure')
     parser.add_argument('--outdir', default='docs/figures')
     args = parser.parse_args(argv)
+    if not args.quick:
+        require_dataset(parser, args.data)
     os.makedirs(args.outdir, exist_ok=True)
     rng = np.random.default_rng(args.seed)
     clouds_figure(rng, os.path.join(args.outdir, 'placing_clouds.png'))

@@ -20,7 +20,6 @@ positive (R0 and AUC are undefined otherwise).
 
 import argparse
 import json
-import os
 import time
 
 import numpy as np
@@ -28,6 +27,7 @@ import numpy as np
 from placing_node import catalog
 from placing_node.baselines import chance_scores, flat_upright_scores, lowest_point_scores
 from placing_node.dataset import load_dataset
+from placing_node.evaluation.build_dataset import prepare_output, require_dataset
 from placing_node.features import GROUPS
 from placing_node.metrics import auc, evaluate
 from placing_node.svm import IndependentSVMs, LinearSVM, SharedSparsitySVM, vote
@@ -281,11 +281,13 @@ def main(argv=None):
     parser.add_argument('--out', default='out/placing/learning.json', help='per-pair results (JSON)')
     parser.add_argument('--markdown', default=None, help='write the tables to this Markdown file')
     args = parser.parse_args(argv)
+    require_dataset(parser, args.data)
+    prepare_output(parser, '--out', args.out)
+    prepare_output(parser, '--markdown', args.markdown)
     data = load_dataset(args.data)
     pairs = [0, 4, 8, 16, 18, 23] if args.quick else None
     results, chosen = run(data, args.seed, pairs=pairs, max_iter=500 if args.quick else args.max_iter,
                           ablation=not args.quick)
-    os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
     with open(args.out, 'w') as f:
         json.dump({'hyperparameters': HYPER, 'seed': args.seed, 'results': results, 'neno_C': chosen},
                   f, indent=1)

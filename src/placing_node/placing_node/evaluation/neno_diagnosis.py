@@ -37,6 +37,7 @@ import numpy as np
 
 from placing_node import catalog
 from placing_node.dataset import load_dataset
+from placing_node.evaluation.build_dataset import prepare_output, require_dataset
 from placing_node.evaluation.learning import TaskModels, _disjoint, fit_neno, neno_training_rows, training_tasks
 from placing_node.features import CAGING, GROUPS
 from placing_node.metrics import auc, evaluate
@@ -260,6 +261,8 @@ def main(argv=None):
     parser.add_argument('--regimes', action='store_true',
                         help='only: single SVMs (C = 0.01 and 0.1) voting under five training regimes (SESO to NENO)')
     args = parser.parse_args(argv)
+    require_dataset(parser, args.data, recipe='--seed 1 --per-split 300')
+    prepare_output(parser, '--out', args.out)
     data = load_dataset(args.data)
     if args.regimes:
         out = {}

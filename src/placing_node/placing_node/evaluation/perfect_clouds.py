@@ -27,6 +27,7 @@ import time
 import numpy as np
 
 from placing_node.dataset import load_dataset, perceive_all
+from placing_node.evaluation.build_dataset import prepare_output, require_dataset
 from placing_node.features import FeatureSettings, placement_features
 from placing_node.views import ViewSettings
 
@@ -86,6 +87,8 @@ def main(argv=None):
                         help='complete: six exact views around the model; top: the Kinect views, exact')
     parser.add_argument('--out', required=True, help='output .npz path')
     args = parser.parse_args(argv)
+    require_dataset(parser, args.data, recipe='--seed 1 --per-split 300')
+    prepare_output(parser, '--out', args.out)
     data = load_dataset(args.data)
     pairs = [tuple(str(n).split('|')) for n in data['pair_names']]
     t0 = time.perf_counter()

@@ -31,7 +31,6 @@ fingers and no collision geometry.
 
 import argparse
 import json
-import os
 import time
 
 import numpy as np
@@ -43,6 +42,7 @@ from placing_node.cloud_models import first_stable
 from placing_node.dataset import perceive
 from placing_node.evaluation.learning import HYPER, TaskModels, choose_neno_C, fit_neno, make_learner
 from placing_node.dataset import load_dataset
+from placing_node.evaluation.build_dataset import prepare_output, require_dataset, require_model
 from placing_node.labeller import LabelSettings, StabilityLabeller
 from placing_node.preferences import preferred
 from placing_node.ranking import PlacementModel, RankSettings, rank_placements
@@ -194,6 +194,11 @@ def main(argv=None):
     args = parser.parse_args(argv)
     if args.max_checks is not None and args.max_checks < 1:
         parser.error(f'--max-checks: expected >= 1, got {args.max_checks}')
+    if args.model:
+        require_model(parser, args.model)
+    else:
+        require_dataset(parser, args.data)
+    prepare_output(parser, '--out', args.out)
     rng = np.random.default_rng(args.seed)
     trials = 2 if args.quick else args.trials
     max_iter = 500 if args.quick else args.max_iter
@@ -217,7 +222,6 @@ def main(argv=None):
             model = train_model(data, names.index(name), args.scenario, max_iter, models)
         rows.append(run_pair(name, model, trials, rng, max_checks=args.max_checks,
                              reject_colliding=args.reject_colliding))
-    os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
     with open(args.out, 'w') as f:
         json.dump({'hyperparameters': HYPER, 'seed': args.seed, 'trials': trials,
                    'scenario': f'{args.model} ({args.use})' if args.model else args.scenario,

@@ -14,11 +14,11 @@ the training splits of ``build_dataset --seed 0 --per-split 900``.
 
 import argparse
 import json
-import os
 
 import numpy as np
 
 from placing_node.dataset import load_dataset
+from placing_node.evaluation.build_dataset import prepare_output, require_dataset, require_model
 from placing_node.metrics import evaluate
 from placing_node.ranking import PlacementModel, shipped_model_path
 
@@ -50,8 +50,10 @@ def main(argv=None):
     parser.add_argument('--seed', type=int, default=0, help='tie-breaking')
     parser.add_argument('--out', default='out/placing/saved_model.json')
     args = parser.parse_args(argv)
+    require_dataset(parser, args.data, recipe='--seed 0 --per-split 900')
+    require_model(parser, args.model)
+    prepare_output(parser, '--out', args.out)
     results = score_pairs(load_dataset(args.data), PlacementModel.load(args.model), args.seed)
-    os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
     with open(args.out, 'w') as f:
         json.dump({'model': args.model, 'data': args.data, 'seed': args.seed, 'results': results}, f, indent=1)
     print('| ranked by | pairs | mean R0 | median R0 | P@5 | AUC |')

@@ -8,11 +8,11 @@ cost C chosen by the inner NENO cross-validation of
 """
 
 import argparse
-import os
 
 import numpy as np
 
 from placing_node.dataset import load_dataset
+from placing_node.evaluation.build_dataset import prepare_output, require_dataset
 from placing_node.evaluation.learning import TaskModels, inner_neno_C, make_learner, training_tasks
 from placing_node.ranking import PlacementModel
 
@@ -25,6 +25,8 @@ def main(argv=None):
     parser.add_argument('--max-iter', type=int, default=3000)
     parser.add_argument('--out', default='out/placing/placing_model.npz')
     args = parser.parse_args(argv)
+    require_dataset(parser, args.data)
+    prepare_output(parser, '--out', args.out)
     data = load_dataset(args.data)
     max_iter = 500 if args.quick else args.max_iter
     train = data['split'] == 0
@@ -37,7 +39,6 @@ def main(argv=None):
     est = make_learner('shared', max_iter, C=C).fit(X[m], y[m], tasks[m])
     names = [str(data['pair_names'][t]) for t in est.tasks_]
     model = PlacementModel.from_estimator(est, tasks=names)
-    os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
     model.save(args.out)
     info = est.solver_info_
     print(f'{len(names)} task models ({m.sum()} placements, {est.n_iter_} FISTA iterations, converged '
