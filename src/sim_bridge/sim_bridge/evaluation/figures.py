@@ -149,6 +149,9 @@ def main(argv=None):
     args = parser.parse_args(argv)
     if args.seed < 0:
         parser.error(f'seed: expected >= 0, got {args.seed}')
+    # imported here, not with the module: sim_bridge's modules import with this package alone
+    from perception_node.evaluation.cli import prepare_output
+    prepare_output(parser, '--out', args.out)
     if args.arrangements:
         print(arrangements_figure(args.seed, args.out))
         return 0
