@@ -642,6 +642,9 @@ def main(argv=None) -> int:
             parser.error(f'--{name.replace("_", "-")}: expected a positive number, got {value}')
     if not (math.isfinite(opts.edit_every) and opts.edit_every >= 0):
         parser.error(f'--edit-every: expected seconds >= 0, got {opts.edit_every}')
+    if not opts.launch_file.is_file():  # else the runner fails and the soak says only 'see the log'
+        parser.error(f'--launch-file {opts.launch_file}: no such file (the project\'s launch file is '
+                     f'{WORKSPACE / "launch" / "scene_graph.launch.yaml"})')
     if opts.log is None:
         opts.log = opts.out.with_suffix('.log')
     try:
