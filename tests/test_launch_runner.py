@@ -2,6 +2,8 @@
 from __future__ import annotations
 
 import importlib.util
+import os
+import subprocess
 import sys
 from pathlib import Path
 
@@ -52,3 +54,60 @@ def test_unknown_argument_and_missing_package_are_errors(installed_workspace, tm
     bad.write_text('nodes: []\n')
     with pytest.raises(launch_runner.LaunchError, match='top-level'):
         launch_runner.parse_launch(bad, {})
+
+
+@pytest.mark.parametrize('text, message', [
+    ('launch:\n  - arg: rate\n', 'arg: expected a mapping'),
+    ('launch:\n  - node: 5\n', 'node: expected a mapping'),
+    ('launch:\n  - node: {exec: sim_bridge}\n', 'node: missing pkg'),
+    ('launch:\n  - node: {pkg: $(var), exec: x}\n', r'\$\(var\) needs an argument'),
+    ('launch:\n  - node: {pkg: sim_bridge, exec: sim_bridge, param: [{rate_hz: 1}]}\n',
+     'param: missing name, value'),
+    ('launch:\n  - node: {pkg: sim_bridge, exec: sim_bridge, remap: [a]}\n',
+     'remap: expected a mapping'),
+    ('launch:\n  - node: {pkg: sim_bridge, exec: sim_bridge, env: {A: b}}\n', 'env must be a list'),
+])
+def test_malformed_entries_are_launch_errors(installed_workspace, tmp_path, text, message):
+    # They ended in TypeError / IndexError tracebacks or a bare "launch_runner: 'pkg'".
+    bad = tmp_path / 'bad.launch.yaml'
+    bad.write_text(text)
+    with pytest.raises(launch_runner.LaunchError, match=message):
+        launch_runner.parse_launch(bad, {})
+
+
+def test_namespaces_are_absolute_and_node_names_unique(installed_workspace, tmp_path):
+    node = '  - node: {pkg: perception_node, exec: perception_node%s}\n'
+    path = tmp_path / 'two.launch.yaml'
+    path.write_text('launch:\n' + node % ', namespace: a' + node % ', namespace: /b/c/')
+    a, bc = launch_runner.parse_launch(path, {})
+    # rcl refused '__ns:=a' (not fully qualified) and the node died at start-up.
+    assert '__ns:=/a' in a.command and '__ns:=/b/c' in bc.command
+    assert (a.name, bc.name) == ('/a/perception_node', '/b/c/perception_node')
+    # Two nodes of one name shared one entry of the runner: the first was never stopped.
+    path.write_text('launch:\n' + node % '' + node % '')
+    with pytest.raises(launch_runner.LaunchError, match='more than one node named'):
+        launch_runner.parse_launch(path, {})
+
+
+def test_a_non_utf8_launch_file_is_answered(tmp_path, capsys):
+    bad = tmp_path / 'binary.launch.yaml'
+    bad.write_bytes(b'\xa2\x00\xff')
+    assert launch_runner.main([str(bad)]) == 2
+    assert "can't decode" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize('tool, argv', [('launch_runner.py', []), ('bag.py', ['info'])])
+def test_tools_keep_discovery_on_loopback_whatever_the_shell_says(tmp_path, tool, argv):
+    # Both only set it when unset: SUBNET from the shell reached every node.
+    argv = [tool, *argv, str(tmp_path / 'none')]
+    probe = ('import os, runpy, sys\n'
+             f'sys.argv = {argv!r}\n'
+             'try:\n'
+             f'    runpy.run_path({str(RUNNER.parent / tool)!r}, run_name="__main__")\n'
+             'except SystemExit:\n'
+             '    pass\n'
+             'print(os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"])\n')
+    env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='SUBNET')
+    result = subprocess.run([sys.executable, '-c', probe], env=env, capture_output=True,
+                            text=True, timeout=60)
+    assert result.stdout.split()[-1:] == ['LOCALHOST'], result.stdout + result.stderr

@@ -56,6 +56,8 @@ def substitute(text, args: dict) -> str:
     """Resolve the launch substitutions in a string."""
     def one(match):
         kind, rest = match.group(1), match.group(2).split()
+        if not rest:
+            raise LaunchError(f'$({kind}) needs an argument')
         if kind == 'var':
             if rest[0] not in args:
                 raise LaunchError(f'undefined launch argument {rest[0]!r}')
@@ -93,7 +95,7 @@ def parse_launch(path: Path, overrides: dict) -> list:
     overrides : dict of str to str
         Launch argument values given as ``name:=value``.
     """
-    doc = yaml.safe_load(path.read_text())
+    doc = yaml.safe_load(path.read_text(encoding='utf-8'))
     if not isinstance(doc, dict) or not isinstance(doc.get('launch'), list):
         raise LaunchError(f'{path}: expected a top-level "launch:" list')
     args = {}
@@ -102,6 +104,8 @@ def parse_launch(path: Path, overrides: dict) -> list:
         if not isinstance(entry, dict) or len(entry) != 1:
             raise LaunchError(f'{path}: each launch entry must be a one-key mapping, got {entry!r}')
         (kind, body), = entry.items()
+        if kind in ('arg', 'node'):
+            _fields(body, f'{path}: {kind}', ('name',) if kind == 'arg' else ('pkg', 'exec'))
         if kind == 'arg':
             name = body['name']
             if name in overrides:
@@ -114,10 +118,23 @@ def parse_launch(path: Path, overrides: dict) -> list:
             nodes.append(_node_spec(body, args))
         else:
             raise LaunchError(f'{path}: unsupported launch entry {kind!r}')
+    names = [spec.name for spec in nodes]
+    twice = sorted({n for n in names if names.count(n) > 1})
+    if twice:
+        raise LaunchError(f'{path}: more than one node named {twice}; give each a name or namespace')
     unknown = set(overrides) - set(args)
     if unknown:
         raise LaunchError(f'unknown launch arguments {sorted(unknown)}; declared: {sorted(args)}')
     return nodes
+
+
+def _fields(body, where: str, required=()):
+    """Refuse a launch entry that is no mapping or lacks a required key."""
+    if not isinstance(body, dict):
+        raise LaunchError(f'{where}: expected a mapping, got {body!r}')
+    missing = [key for key in required if key not in body]
+    if missing:
+        raise LaunchError(f'{where}: missing {", ".join(missing)} in {body!r}')
 
 
 def _node_spec(body: dict, args: dict) -> NodeSpec:
@@ -128,9 +145,17 @@ def _node_spec(body: dict, args: dict) -> NodeSpec:
     name = substitute(body.get('name', exe), args)
     command = [str(executable)] + shlex.split(substitute(body.get('args', ''), args))
     ros = ['-r', f'__node:={name}']
+    label = name
     if 'namespace' in body:
-        ros += ['-r', f"__ns:={substitute(body['namespace'], args)}"]
+        # ros2 launch takes a relative namespace from the root; rcl wants it absolute
+        namespace = '/' + substitute(body['namespace'], args).strip('/')
+        ros += ['-r', f'__ns:={namespace}']
+        label = f"{namespace.rstrip('/')}/{name}"
+    for key in ('param', 'remap', 'env'):
+        if not isinstance(body.get(key, []), list):
+            raise LaunchError(f'node {label}: {key} must be a list, got {body[key]!r}')
     for param in body.get('param', []):
+        _fields(param, f'node {label}: param', () if 'from' in param else ('name', 'value'))
         if 'from' in param:
             params_file = substitute(param['from'], args)
             if not Path(params_file).is_file():
@@ -140,10 +165,13 @@ def _node_spec(body: dict, args: dict) -> NodeSpec:
             # substitute() gives the value's text, which -p reads as YAML ([1, 2], true, 3.5)
             ros += ['-p', f"{param['name']}:={substitute(param['value'], args)}"]
     for remap in body.get('remap', []):
+        _fields(remap, f'node {label}: remap', ('from', 'to'))
         ros += ['-r', f"{substitute(remap['from'], args)}:={substitute(remap['to'], args)}"]
     ros += shlex.split(substitute(body.get('ros_args', ''), args))
+    for e in body.get('env', []):
+        _fields(e, f'node {label}: env', ('name', 'value'))
     env = {e['name']: substitute(e['value'], args) for e in body.get('env', [])}
-    return NodeSpec(name, command + ['--ros-args'] + ros, env)
+    return NodeSpec(label, command + ['--ros-args'] + ros, env)
 
 
 class Runner:
@@ -248,10 +276,10 @@ def main(argv=None) -> int:
             parser.error(f'launch arguments are name:=value, got {item!r}')
         key, value = item.split(':=', 1)
         overrides[key] = value
-    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'  # whatever the shell had
     try:
         specs = parse_launch(opts.launch_file, overrides)
-    except (LaunchError, OSError, KeyError, yaml.YAMLError) as exc:
+    except (LaunchError, OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
         print(f'launch_runner: {exc}', file=sys.stderr)
         return 2
     runner = Runner(specs)
