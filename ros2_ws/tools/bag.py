@@ -18,16 +18,18 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import math
 import os
 import sys
 import time
 from pathlib import Path
 
-os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'  # whatever the shell had
 
 from rosbags.interfaces import (Qos, QosDurability, QosHistory, QosLiveliness,  # noqa: E402
                                 QosReliability, QosTime)
-from rosbags.rosbag2 import Reader, StoragePlugin, Writer  # noqa: E402
+from rosbags.rosbag2 import (Reader, ReaderError, StoragePlugin, Writer,  # noqa: E402
+                              WriterError)
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore  # noqa: E402
 
 
@@ -105,10 +107,16 @@ def playback_qos(connection):
 
 def record(out: Path, topics, duration=None, max_messages=None, storage='mcap',
            discovery_timeout=10.0) -> dict:
-    """Record topics into a new bag; return {topic: message count}."""
+    """Record topics into a new bag; return {topic: message count}.
+
+    Ctrl-C or SIGTERM ends the recording like ``duration`` does: the bag is
+    closed and keeps what arrived.
+    """
     import rclpy
+    from rclpy.executors import ExternalShutdownException
     from rclpy.qos import QoSProfile, ReliabilityPolicy
 
+    topics = list(dict.fromkeys(topics))  # a topic named twice is recorded once
     if out.exists():
         raise BagError(f'{out} exists; rosbag2 writes a new folder')
     rclpy.init()
@@ -123,7 +131,8 @@ def record(out: Path, topics, duration=None, max_messages=None, storage='mcap',
             rclpy.spin_once(node, timeout_sec=0.1)
         missing = [t for t in topics if t not in types]
         if missing:
-            raise BagError(f'no publisher of {missing} appeared within {discovery_timeout:g} s')
+            raise BagError(f'no publisher of {missing} appeared within {discovery_timeout:g} s '
+                           '(topic names are absolute, e.g. /camera/pose)')
         store = typestore_for(types.values())
         plugin = StoragePlugin.MCAP if storage == 'mcap' else StoragePlugin.SQLITE3
         counts = dict.fromkeys(topics, 0)
@@ -143,10 +152,13 @@ def record(out: Path, topics, duration=None, max_messages=None, storage='mcap',
             for t in topics:
                 node.create_subscription(message_class(types[t]), t, on_message(t), qos, raw=True)
             end = None if duration is None else time.monotonic() + duration
-            while rclpy.ok() and (end is None or time.monotonic() < end):
-                if max_messages is not None and sum(counts.values()) >= max_messages:
-                    break
-                rclpy.spin_once(node, timeout_sec=0.1)
+            try:
+                while rclpy.ok() and (end is None or time.monotonic() < end):
+                    if max_messages is not None and sum(counts.values()) >= max_messages:
+                        break
+                    rclpy.spin_once(node, timeout_sec=0.1)
+            except (KeyboardInterrupt, ExternalShutdownException):
+                pass  # an exception out of the with block would abort the bag unwritten
         return counts
     finally:
         node.destroy_node()
@@ -157,8 +169,10 @@ def play(bag: Path, rate=1.0, topics=None, loop=False, start_delay=1.0) -> int:
     """Publish a bag's messages with their recorded timing; return the number published."""
     import rclpy
 
-    if rate <= 0:
+    if not (rate > 0):  # nan too
         raise BagError(f'rate: expected > 0, got {rate}')
+    if not (start_delay >= 0 and math.isfinite(start_delay)):
+        raise BagError(f'start_delay: expected finite >= 0 s, got {start_delay}')
     rclpy.init()
     node = rclpy.create_node('bag_player')
     published = 0
@@ -166,12 +180,18 @@ def play(bag: Path, rate=1.0, topics=None, loop=False, start_delay=1.0) -> int:
         with Reader(bag) as reader:
             connections = [c for c in reader.connections if topics is None or c.topic in topics]
             if not connections:
-                raise BagError(f'{bag} has none of the topics {topics}')
+                raise BagError(f'{bag} has no topics' if topics is None else
+                               f'{bag} has none of the topics {topics}')
+            absent = sorted(set(topics or ()) - {c.topic for c in connections})
+            if absent:
+                print(f'bag: {bag} has no topic {absent}; playing the others', file=sys.stderr)
+            if loop and not any(c.msgcount for c in connections):
+                raise BagError(f'{bag}: nothing to loop, no messages on {[c.topic for c in connections]}')
             publishers = {c.id: node.create_publisher(message_class(c.msgtype), c.topic,
                                                       playback_qos(c))
                           for c in connections}
             time.sleep(start_delay)  # let subscribers discover the publishers
-            while True:
+            while rclpy.ok():  # SIGTERM shuts the context down
                 first, wall_start = None, time.monotonic()
                 for connection, stamp, data in reader.messages(connections=connections):
                     first = stamp if first is None else first
@@ -228,7 +248,7 @@ def main(argv=None) -> int:
             print(f'published {play(opts.bag, opts.rate, opts.topics, opts.loop, opts.start_delay)} messages')
         else:
             print(info(opts.bag))
-    except (BagError, OSError) as exc:
+    except (BagError, OSError, ReaderError, WriterError) as exc:
         print(f'bag: {exc}', file=sys.stderr)
         return 2
     except KeyboardInterrupt:
