@@ -1,7 +1,12 @@
 # Source this file to use the workspace:  source ros2_ws/env.sh
 # It activates the project's virtual environment and the colcon install
 # space, and keeps DDS discovery on loopback.
-_hh_ws="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+if [ -z "${BASH_VERSION:-}" ]; then
+  echo "ros2_ws/env.sh: source it from bash (colcon's setup.bash is bash-only)" >&2
+  return 1 2>/dev/null || exit 1
+fi
+# CDPATH= : a CDPATH entry holding a ros2_ws/ would send cd elsewhere (and make it print)
+_hh_ws="$(CDPATH='' cd -- "$(dirname -- "${BASH_SOURCE[0]}")" && pwd)"
 if [ ! -x "$_hh_ws/.venv/bin/python" ]; then
   echo "ros2_ws/env.sh: no virtual environment yet; run: bash ros2_ws/setup.sh" >&2
   return 1 2>/dev/null || exit 1
