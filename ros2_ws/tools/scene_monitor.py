@@ -10,6 +10,7 @@ least N segment arrays arrived.
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 import time
 
@@ -56,9 +57,12 @@ def main(argv=None) -> int:
     parser.add_argument('--min-height', type=float, default=0.1,
                         help='list only segments whose centroid is above this height, metres')
     opts = parser.parse_args(argv)
+    if not (math.isfinite(opts.duration) and opts.duration > 0):
+        parser.error(f'--duration: expected seconds > 0, got {opts.duration}')
     rclpy.init()
     node = SceneMonitor(opts.topic, opts.min_height)
-    deadline = time.monotonic() + opts.duration
+    start = time.monotonic()
+    deadline = start + opts.duration
     try:
         while rclpy.ok() and time.monotonic() < deadline:
             rclpy.spin_once(node, timeout_sec=0.2)
@@ -68,7 +72,8 @@ def main(argv=None) -> int:
         received = node.received
         node.destroy_node()
         rclpy.try_shutdown()
-    print(f'scene_monitor: {received} segment arrays in {opts.duration:g} s', flush=True)
+    # the time listened, which Ctrl-C makes shorter than --duration
+    print(f'scene_monitor: {received} segment arrays in {time.monotonic() - start:.0f} s', flush=True)
     return 0 if received >= opts.require else 1
 
 
