@@ -73,6 +73,16 @@ def test_play_options_are_checked(tmp_path):
     assert "no topic ['/nope']" in played.stderr
 
 
+def test_record_options_are_checked(tmp_path):
+    # They recorded nothing and closed an empty bag, exit 0.
+    for option, value, text in (('--duration', 'nan', '--duration: expected seconds > 0'),
+                                ('--duration', -1, '--duration: expected seconds > 0'),
+                                ('--max-messages', 0, '--max-messages: expected >= 1')):
+        result = _bag('record', tmp_path / 'out', '/chatter', option, value)
+        assert result.returncode == 2 and text in result.stderr, result.stderr
+        assert not (tmp_path / 'out').exists()
+
+
 def test_empty_bag_plays_nothing_and_will_not_loop(tmp_path):
     bag = _write_bag(tmp_path / 'empty')
     info = _bag('info', bag)

@@ -111,3 +111,11 @@ def test_tools_keep_discovery_on_loopback_whatever_the_shell_says(tmp_path, tool
     result = subprocess.run([sys.executable, '-c', probe], env=env, capture_output=True,
                             text=True, timeout=60)
     assert result.stdout.split()[-1:] == ['LOCALHOST'], result.stdout + result.stderr
+
+
+@pytest.mark.parametrize('value', ['nan', '-1', '0'])
+def test_a_duration_of_no_time_is_refused(value, capsys):
+    # nan ran the graph for ever, -1 started every node and stopped it at once.
+    with pytest.raises(SystemExit) as stop:
+        launch_runner.main([str(LAUNCH / 'perception.launch.yaml'), '--duration', value])
+    assert stop.value.code == 2 and '--duration: expected seconds > 0' in capsys.readouterr().err

@@ -240,6 +240,11 @@ def main(argv=None) -> int:
     inf = sub.add_parser('info', help='print what a bag holds')
     inf.add_argument('bag', type=Path)
     opts = parser.parse_args(argv)
+    if opts.command == 'record' and opts.duration is not None and not (
+            math.isfinite(opts.duration) and opts.duration > 0):
+        parser.error(f'--duration: expected seconds > 0, got {opts.duration}')
+    if opts.command == 'record' and opts.max_messages is not None and opts.max_messages < 1:
+        parser.error(f'--max-messages: expected >= 1, got {opts.max_messages}')
     try:
         if opts.command == 'record':
             counts = record(opts.out, opts.topics, opts.duration, opts.max_messages, opts.storage)

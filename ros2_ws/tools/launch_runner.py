@@ -270,6 +270,8 @@ def main(argv=None) -> int:
     parser.add_argument('--duration', type=float, default=None,
                         help='stop every node after this many seconds (default: run until Ctrl-C)')
     opts = parser.parse_args(argv)
+    if opts.duration is not None and not (opts.duration > 0 and opts.duration < float('inf')):
+        parser.error(f'--duration: expected seconds > 0, got {opts.duration}')  # nan ran for ever
     overrides = {}
     for item in opts.arguments:
         if ':=' not in item:
