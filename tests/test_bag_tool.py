@@ -73,6 +73,17 @@ def test_play_options_are_checked(tmp_path):
     assert "no topic ['/nope']" in played.stderr
 
 
+def test_every_option_says_what_it_does():
+    for command in ('record', 'play'):
+        lines = _bag(command, '--help').stdout.splitlines()
+        for i, line in enumerate(lines):
+            if line.startswith('  --'):
+                # help text follows the metavar on the line, or fills the next, indented line
+                same_line = len(line.split('  ')) > 2
+                next_line = i + 1 < len(lines) and lines[i + 1].startswith(' ' * 10)
+                assert same_line or next_line, f'{command}: {line.strip()} has no help text'
+
+
 def test_record_options_are_checked(tmp_path):
     # They recorded nothing and closed an empty bag, exit 0.
     for option, value, text in (('--duration', 'nan', '--duration: expected seconds > 0'),

@@ -228,13 +228,17 @@ def main(argv=None) -> int:
     rec.add_argument('out', type=Path)
     rec.add_argument('topics', nargs='+')
     rec.add_argument('--duration', type=float, default=None, help='seconds (default: until Ctrl-C)')
-    rec.add_argument('--max-messages', type=int, default=None)
-    rec.add_argument('--storage', choices=['mcap', 'sqlite3'], default='mcap')
+    rec.add_argument('--max-messages', type=int, default=None,
+                     help='stop after this many messages of all topics together')
+    rec.add_argument('--storage', choices=['mcap', 'sqlite3'], default='mcap',
+                     help="storage plugin (default mcap, Jazzy's)")
     ply = sub.add_parser('play', help='publish a bag with its recorded timing')
     ply.add_argument('bag', type=Path)
-    ply.add_argument('--rate', type=float, default=1.0)
-    ply.add_argument('--topics', nargs='+', default=None)
-    ply.add_argument('--loop', action='store_true')
+    ply.add_argument('--rate', type=float, default=1.0,
+                     help='speed factor of the recorded timing (2: twice as fast)')
+    ply.add_argument('--topics', nargs='+', default=None, help='play only these (default: all)')
+    ply.add_argument('--loop', action='store_true',
+                     help='play again from the start, until Ctrl-C or SIGTERM')
     ply.add_argument('--start-delay', type=float, default=1.0,
                      help='seconds to wait for subscribers before the first message')
     inf = sub.add_parser('info', help='print what a bag holds')
