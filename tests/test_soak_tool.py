@@ -74,8 +74,15 @@ def test_markdown_table_has_a_row_per_node():
                                     {'sent': 2, 'ok': 1, 'error': 1, 'timeout': 0,
                                      'latencies_s': [0.5, 1.5]}])}).splitlines()
     assert len(rows) == 4 and all(r.count('|') == 10 for r in rows)
-    assert rows[2].startswith('| a_node | 12.0 | 14.0 | +2.0 (+16.7 %) |')
+    assert rows[2].startswith('| a_node | 12.0 | 14.0 | +2.0 (+16.7 %) | n/a (2nd half under 5 min) |')
     assert '| 9 / 9 | 3 / 3 | 2 / 1 / 1 / 0 | 1.00 / 1.50 |' in rows[3]
+
+
+def test_markdown_table_of_a_short_run_says_what_it_cannot_measure():
+    short = soak.markdown_table({'n': soak.node_summary(_samples([10, 11], step_s=10.0), [])})
+    assert '| n | 11.0 (last sample: run under 1 min) | 11.0 |' in short
+    long = soak.markdown_table({'n': soak.node_summary(_samples([100, 150, 200] + [200 + k for k in range(1, 28)]), [])})
+    assert '| +120.0 |' in long     # 2nd half of 7.5 min: the slope is given
 
 
 class _Seq:

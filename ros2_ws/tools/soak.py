@@ -128,7 +128,13 @@ def _slope_mib_per_h(samples) -> float:
     return float(np.polyfit(t, rss, 1)[0])
 
 
-def node_summary(samples, calls, warmup_s: float = 60.0) -> dict:
+#: Seconds of warm-up before RSS growth is measured (imports, models, first requests).
+WARMUP_S = 60.0
+#: Shortest second half of a run whose RSS slope is reported (shorter ones extrapolate noise).
+MIN_SLOPE_SPAN_S = 300.0
+
+
+def node_summary(samples, calls, warmup_s: float = WARMUP_S) -> dict:
     """Growth of one node over a soak.
 
     Parameters
@@ -161,6 +167,8 @@ def node_summary(samples, calls, warmup_s: float = 60.0) -> dict:
         'rss_1min_t_s': base['t_s'], 'growth_mib': growth,
         'growth_pct': 100.0 * growth / (base['rss_kib'] / MIB) if base['rss_kib'] else float('nan'),
         'slope_2nd_half_mib_per_h': _slope_mib_per_h([s for s in samples if s['t_s'] >= t_half]),
+        'slope_span_s': samples[-1]['t_s'] - min((s['t_s'] for s in samples if s['t_s'] >= t_half),
+                                                 default=samples[-1]['t_s']),
         'fds_start': samples[0]['fds'], 'fds_end': end['fds'],
         'threads_start': samples[0]['threads'], 'threads_end': end['threads'],
         'calls': sum(c['sent'] for c in calls), 'ok': sum(c['ok'] for c in calls),
@@ -180,9 +188,15 @@ def markdown_table(summaries: dict) -> str:
         calls = (f"{s['calls']} / {s['ok']} / {s['error']} / {s['unanswered']}" if s['calls'] else
                  'no service calls')
         latency = (f"{s['latency_median_s']:.2f} / {s['latency_max_s']:.2f}" if s['calls'] else '')
-        rows.append(f"| {name} | {s['rss_1min_mib']:.1f} | {s['rss_end_mib']:.1f} | "
+        # a run shorter than the warm-up has its last sample as the base; a slope over a
+        # second half of seconds extrapolated to an hour says nothing
+        base = f"{s['rss_1min_mib']:.1f}" + ('' if s['rss_1min_t_s'] >= WARMUP_S else
+                                             ' (last sample: run under 1 min)')
+        slope = (f"{s['slope_2nd_half_mib_per_h']:+.1f}" if s.get('slope_span_s', 0.0) >= MIN_SLOPE_SPAN_S
+                 else f'n/a (2nd half under {MIN_SLOPE_SPAN_S / 60:g} min)')
+        rows.append(f"| {name} | {base} | {s['rss_end_mib']:.1f} | "
                     f"{s['growth_mib']:+.1f} ({s['growth_pct']:+.1f} %) | "
-                    f"{s['slope_2nd_half_mib_per_h']:+.1f} | {s['fds_start']} / {s['fds_end']} | "
+                    f"{slope} | {s['fds_start']} / {s['fds_end']} | "
                     f"{s['threads_start']} / {s['threads_end']} | {calls} | {latency} |")
     return '\n'.join(rows)
 
