@@ -5,7 +5,10 @@ its node class.  Parameters the node refuses at start-up (a value out of range, 
 wrong type, a model file that is none) end the process with one line on the node's
 logger -- ``[FATAL] [placing_node]: cannot start: top_k: expected int >= 1, got 0`` --
 and exit code 2, instead of a Python traceback; the traceback is logged at debug level
-(``--ros-args --log-level <node>:=debug``).  Any other exception (a bug) keeps its traceback.
+(``--ros-args --log-level <node>:=debug``).  What counts as a refusal is ``STARTUP_REFUSALS``:
+``ValueError`` and ``TypeError`` (which the nodes' parameter checks raise) and rclpy's
+parameter and name exceptions, so a bug that raises one of these during start-up is reported
+the same way (its traceback at debug level); any other exception keeps its traceback.
 """
 import sys
 import traceback
