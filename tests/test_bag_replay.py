@@ -34,14 +34,19 @@ def test_recorded_bag_replays_through_perception(launch_graph, tmp_path):
 
     bag = tmp_path / 'camera_bag'
     camera = launch_graph('perception.launch.yaml')
-    recorded = _bag('record', bag, '/camera/depth/points', '/segments', '--max-messages', 4)
+    # Seconds, not a message count: the clouds are best effort, the segments reliable, so a
+    # loaded recorder could fill a count with segments alone and keep no cloud to replay.
+    recorded = _bag('record', bag, '/camera/depth/points', '/segments', '--duration', 6)
     assert recorded.returncode == 0, recorded.stderr + camera.output()[-2000:]
     assert camera.stop() == 0
 
     info = _bag('info', bag)
     assert info.returncode == 0, info.stderr
-    assert 'sensor_msgs/msg/PointCloud2' in info.stdout
-    assert 'scene_interfaces/msg/SegmentArray' in info.stdout
+    counts = {line.split()[0]: (line.split()[1], int(line.split()[2]))
+              for line in info.stdout.splitlines() if line.startswith('  /')}
+    assert counts['/camera/depth/points'][0] == 'sensor_msgs/msg/PointCloud2', info.stdout
+    assert counts['/segments'][0] == 'scene_interfaces/msg/SegmentArray', info.stdout
+    assert counts['/camera/depth/points'][1] >= 1, info.stdout
     assert (bag / 'metadata.yaml').is_file() and list(bag.glob('*.mcap'))
 
     launch_file = tmp_path / 'perception_only.launch.yaml'
