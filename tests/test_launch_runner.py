@@ -11,6 +11,7 @@ import pytest
 
 from graph_testing import LAUNCH, RUNNER
 
+sys.path.insert(0, str(RUNNER.parent))   # its sibling module arguments.py, as when it runs
 spec = importlib.util.spec_from_file_location('launch_runner', RUNNER)
 launch_runner = importlib.util.module_from_spec(spec)
 sys.modules['launch_runner'] = launch_runner  # dataclasses look their module up
@@ -102,6 +103,7 @@ def test_tools_keep_discovery_on_loopback_whatever_the_shell_says(tmp_path, tool
     argv = [tool, *argv, str(tmp_path / 'none')]
     probe = ('import os, runpy, sys\n'
              f'sys.argv = {argv!r}\n'
+             f'sys.path.insert(0, {str(RUNNER.parent)!r})\n'   # as running the script does
              'try:\n'
              f'    runpy.run_path({str(RUNNER.parent / tool)!r}, run_name="__main__")\n'
              'except SystemExit:\n'

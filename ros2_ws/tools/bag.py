@@ -31,6 +31,7 @@ from rosbags.interfaces import (Qos, QosDurability, QosHistory, QosLiveliness,  
 from rosbags.rosbag2 import (Reader, ReaderError, StoragePlugin, Writer,  # noqa: E402
                               WriterError)
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore  # noqa: E402
+from arguments import seconds  # noqa: E402
 
 
 class BagError(RuntimeError):
@@ -227,7 +228,7 @@ def main(argv=None) -> int:
     rec = sub.add_parser('record', help='record topics into a new bag folder')
     rec.add_argument('out', type=Path)
     rec.add_argument('topics', nargs='+')
-    rec.add_argument('--duration', type=float, default=None, help='seconds (default: until Ctrl-C)')
+    rec.add_argument('--duration', type=seconds, default=None, help='seconds (default: until Ctrl-C)')
     rec.add_argument('--max-messages', type=int, default=None,
                      help='stop after this many messages of all topics together')
     rec.add_argument('--storage', choices=['mcap', 'sqlite3'], default='mcap',
@@ -244,9 +245,6 @@ def main(argv=None) -> int:
     inf = sub.add_parser('info', help='print what a bag holds')
     inf.add_argument('bag', type=Path)
     opts = parser.parse_args(argv)
-    if opts.command == 'record' and opts.duration is not None and not (
-            math.isfinite(opts.duration) and opts.duration > 0):
-        parser.error(f'--duration: expected seconds > 0, got {opts.duration}')
     if opts.command == 'record' and opts.max_messages is not None and opts.max_messages < 1:
         parser.error(f'--max-messages: expected >= 1, got {opts.max_messages}')
     try:

@@ -34,6 +34,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import yaml
+from arguments import seconds
 
 
 class LaunchError(RuntimeError):
@@ -267,11 +268,9 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     parser.add_argument('launch_file', type=Path)
     parser.add_argument('arguments', nargs='*', help='launch arguments as name:=value')
-    parser.add_argument('--duration', type=float, default=None,
+    parser.add_argument('--duration', type=seconds, default=None,
                         help='stop every node after this many seconds (default: run until Ctrl-C)')
     opts = parser.parse_args(argv)
-    if opts.duration is not None and not (opts.duration > 0 and opts.duration < float('inf')):
-        parser.error(f'--duration: expected seconds > 0, got {opts.duration}')  # nan ran for ever
     overrides = {}
     for item in opts.arguments:
         if ':=' not in item:

@@ -10,11 +10,11 @@ least N segment arrays arrived.
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 import time
 
 import rclpy
+from arguments import seconds
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from scene_interfaces.msg import SegmentArray
@@ -51,14 +51,12 @@ class SceneMonitor(Node):
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     parser.add_argument('--topic', default='/segments')
-    parser.add_argument('--duration', type=float, default=30.0, help='seconds to listen')
+    parser.add_argument('--duration', type=seconds, default=30.0, help='seconds to listen')
     parser.add_argument('--require', type=int, default=0,
                         help='fail unless at least this many segment arrays arrive')
     parser.add_argument('--min-height', type=float, default=0.1,
                         help='list only segments whose centroid is above this height, metres')
     opts = parser.parse_args(argv)
-    if not (math.isfinite(opts.duration) and opts.duration > 0):
-        parser.error(f'--duration: expected seconds > 0, got {opts.duration}')
     rclpy.init()
     node = SceneMonitor(opts.topic, opts.min_height)
     start = time.monotonic()

@@ -59,6 +59,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+from arguments import positive, seconds, seconds_or_zero
 
 TOOLS = Path(__file__).resolve().parent
 WORKSPACE = TOOLS.parent
@@ -626,8 +627,8 @@ def _report(opts, samples, stats, topics, ended, notes) -> int:
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
-    parser.add_argument('--duration', type=float, default=900.0, help='seconds of driving (default 900)')
-    parser.add_argument('--interval', type=float, default=30.0,
+    parser.add_argument('--duration', type=seconds, default=900.0, help='seconds of driving (default 900)')
+    parser.add_argument('--interval', type=seconds, default=30.0,
                         help='seconds between samples of each node (default 30)')
     parser.add_argument('--seed', type=int, default=0, help='seed of rooms, clouds and request seeds')
     parser.add_argument('--out', type=Path, default=Path('out/soak.json'), help='JSON record')
@@ -635,27 +636,20 @@ def main(argv=None) -> int:
                         help="the nodes' output (default: the --out path with .log)")
     parser.add_argument('--launch-file', type=Path,
                         default=WORKSPACE / 'launch' / 'scene_graph.launch.yaml')
-    parser.add_argument('--rate-hz', type=float, default=2.0,
+    parser.add_argument('--rate-hz', type=positive, default=2.0,
                         help="sim_bridge camera rate, Hz (default 2.0, the launch file's)")
-    parser.add_argument('--anticipate-every', type=float, default=4.0, help='s between anticipate calls')
-    parser.add_argument('--place-every', type=float, default=6.0, help='s between plan_placements calls')
-    parser.add_argument('--arrange-every', type=float, default=20.0,
+    parser.add_argument('--anticipate-every', type=seconds, default=4.0, help='s between anticipate calls')
+    parser.add_argument('--place-every', type=seconds, default=6.0, help='s between plan_placements calls')
+    parser.add_argument('--arrange-every', type=seconds, default=20.0,
                         help='s between generate_scene + arrange_objects')
-    parser.add_argument('--edit-every', type=float, default=2.0,
+    parser.add_argument('--edit-every', type=seconds_or_zero, default=2.0,
                         help='s between scene edits (remove_object, then add_object of the same object, '
                              'in the current room); 0: none')
-    parser.add_argument('--call-timeout', type=float, default=120.0,
+    parser.add_argument('--call-timeout', type=seconds, default=120.0,
                         help='s after which a call counts as unanswered')
-    parser.add_argument('--startup-timeout', type=float, default=120.0,
+    parser.add_argument('--startup-timeout', type=seconds, default=120.0,
                         help='s to wait for every node and service')
     opts = parser.parse_args(argv)
-    for name in ('duration', 'interval', 'anticipate_every', 'place_every', 'arrange_every',
-                 'call_timeout', 'startup_timeout', 'rate_hz'):
-        value = getattr(opts, name)
-        if not (math.isfinite(value) and value > 0):
-            parser.error(f'--{name.replace("_", "-")}: expected a positive number, got {value}')
-    if not (math.isfinite(opts.edit_every) and opts.edit_every >= 0):
-        parser.error(f'--edit-every: expected seconds >= 0, got {opts.edit_every}')
     if not opts.launch_file.is_file():  # else the runner fails and the soak says only 'see the log'
         parser.error(f'--launch-file {opts.launch_file}: no such file (the project\'s launch file is '
                      f'{WORKSPACE / "launch" / "scene_graph.launch.yaml"})')
