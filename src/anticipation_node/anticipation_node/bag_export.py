@@ -22,7 +22,7 @@ from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
 from perception_node.evaluation.cli import prepare_output, require_shared_data
 
-from .data_paths import default_data_dir
+from .data_paths import UTKINECT_LABELS, default_data_dir
 from .utkinect import load_utkinect
 
 __all__ = ["skeleton_typestore", "export_sequences", "main"]
@@ -90,7 +90,7 @@ def main(argv=None):
     args = ap.parse_args(argv)
     if args.out.exists():
         ap.error(f"--out: {args.out} exists; remove it or choose another bag directory")
-    require_shared_data(ap, args.data_dir, "utkinect/joints/actionLabel_modified.txt")
+    require_shared_data(ap, args.data_dir, UTKINECT_LABELS)
     prepare_output(ap, "--out", args.out)
     seqs = load_utkinect(args.data_dir)
     if args.sequences:

@@ -21,6 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .data_paths import CAD120_BOXES
+
 __all__ = [
     "SUB_ACTIVITIES",
     "AFFORDANCES",
@@ -116,7 +118,7 @@ def load_cad120_boxes(data_dir) -> list:
     FileNotFoundError
         If the file is absent.
     """
-    path = Path(data_dir) / "cad120" / "segments_with_2d_boxes.json.gz"
+    path = Path(data_dir) / CAD120_BOXES
     if not path.is_file():
         raise FileNotFoundError(f"data_dir: expected {path} (CAD-120 boxes), not found")
     with gzip.open(path, "rt") as fh:

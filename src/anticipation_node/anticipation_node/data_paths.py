@@ -4,7 +4,11 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-__all__ = ["default_data_dir"]
+__all__ = ["CAD120_BOXES", "UTKINECT_LABELS", "default_data_dir"]
+
+#: The files of the shared data folder the programs read, relative to it (its README).
+UTKINECT_LABELS = "utkinect/joints/actionLabel_modified.txt"
+CAD120_BOXES = "cad120/segments_with_2d_boxes.json.gz"
 
 
 def default_data_dir() -> Path:

@@ -22,7 +22,7 @@ from pathlib import Path
 
 from perception_node.evaluation.cli import prepare_output, require_shared_data
 
-from .data_paths import default_data_dir
+from .data_paths import UTKINECT_LABELS, default_data_dir
 
 __all__ = ["default_model_path", "learn_default_model", "main"]
 
@@ -66,7 +66,7 @@ def main(argv=None):
     ap.add_argument("--out", type=Path, default=Path(__file__).resolve().parent / "data"
                     / "default_model.npz")
     args = ap.parse_args(argv)
-    require_shared_data(ap, args.data_dir, "utkinect/joints/actionLabel_modified.txt")
+    require_shared_data(ap, args.data_dir, UTKINECT_LABELS)
     prepare_output(ap, "--out", args.out)
     model = learn_default_model(args.data_dir, random_state=args.seed)
     model.save(args.out)

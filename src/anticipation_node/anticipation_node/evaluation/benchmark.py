@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 from perception_node.evaluation.cli import require_shared_data
 
-from ..data_paths import default_data_dir
+from ..data_paths import CAD120_BOXES, UTKINECT_LABELS, default_data_dir
 
 
 def _time(fn, repeats):
@@ -114,8 +114,8 @@ def main(argv=None):
                     help="only time N start-ups of anticipation_node with the shipped model "
                          "(launch to first successful anticipate answer; needs ROS 2)")
     args = ap.parse_args(argv)
-    labels = () if args.hand_only or args.node_startup else ("cad120/segments_with_2d_boxes.json.gz",)
-    require_shared_data(ap, args.data_dir, "utkinect/joints/actionLabel_modified.txt", *labels)
+    labels = () if args.hand_only or args.node_startup else (CAD120_BOXES,)
+    require_shared_data(ap, args.data_dir, UTKINECT_LABELS, *labels)
     if args.node_startup:
         res = np.asarray(node_startup(args.data_dir, args.node_startup))
         print(f"anticipation_node, shipped model, {len(res)} start-ups: service first answers "

@@ -26,7 +26,7 @@ from perception_node.evaluation.cli import prepare_output, require_shared_data
 
 from ..activity_anticipation import ActivityAnticipator, frame_label_distribution
 from ..cad120 import FRAME_RATE_HZ, load_cad120_boxes
-from ..data_paths import default_data_dir
+from ..data_paths import CAD120_BOXES, default_data_dir
 from ..metrics import labeling_metrics
 
 MODELS = {"Chance": dict(variant="chance"),
@@ -105,7 +105,7 @@ def main(argv=None):
                          "Subject1:calibration='\"cross-fit\"'")
     ap.add_argument("--out", type=Path, default=None, help="JSON file of all metrics")
     args = ap.parse_args(argv)
-    require_shared_data(ap, args.data_dir, "cad120/segments_with_2d_boxes.json.gz")
+    require_shared_data(ap, args.data_dir, CAD120_BOXES)
     prepare_output(ap, "--out", args.out)
     extra = {}
     for item in args.param:

@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 from perception_node.evaluation.cli import prepare_output, require_input, require_shared_data
 
-from ..data_paths import default_data_dir
+from ..data_paths import UTKINECT_LABELS, default_data_dir
 
 
 def latent_figure(data_dir, out, seed=0, quick=False):
@@ -120,7 +120,7 @@ def main(argv=None):
     ap.add_argument("--cad-json", type=Path, default=None)
     ap.add_argument("--quick", action="store_true", help="smaller latent-space fit")
     args = ap.parse_args(argv)
-    require_shared_data(ap, args.data_dir, "utkinect/joints/actionLabel_modified.txt")
+    require_shared_data(ap, args.data_dir, UTKINECT_LABELS)
     for option, path, program in (("--utkinect-json", args.utkinect_json, "utkinect_trajectories"),
                                   ("--cad-json", args.cad_json, "cad120_labels")):
         require_input(ap, option, path, "make it with: python -m "

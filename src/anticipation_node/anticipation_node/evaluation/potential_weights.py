@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 from perception_node.evaluation.cli import prepare_output, require_shared_data
 
-from ..data_paths import default_data_dir
+from ..data_paths import UTKINECT_LABELS, default_data_dir
 from ..hand_anticipation import _WEIGHT_GRID, HandTrajectoryAnticipator
 from .utkinect_trajectories import EVALUATED, make_folds, uniform_sequences
 
@@ -63,7 +63,7 @@ def main(argv=None):
     n = 80 if args.quick else args.points
     if n <= N_CHOOSE:
         ap.error(f"--points: expected more than {N_CHOOSE}, got {n}")
-    require_shared_data(ap, args.data_dir, "utkinect/joints/actionLabel_modified.txt")
+    require_shared_data(ap, args.data_dir, UTKINECT_LABELS)
     prepare_output(ap, "--out", args.out)
     data = uniform_sequences(args.data_dir)
     folds = make_folds({u.group for u, _ in data}, 5, args.seed)[: 2 if args.quick else 5]

@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 from perception_node.evaluation.cli import prepare_output, require_shared_data
 
-from ..data_paths import default_data_dir
+from ..data_paths import UTKINECT_LABELS, default_data_dir
 from ..hand_anticipation import HandTrajectoryAnticipator, NearestNeighbourFuture
 from ..motion_library import RATE_HZ, to_uniform
 from ..trajectory import constant_velocity, modified_hausdorff
@@ -77,7 +77,7 @@ def main(argv=None):
     ap.add_argument("--free-poses", action="store_true",
                     help="ablation: Eq. 6.9 poses free in 42-D (keep_bones=False)")
     args = ap.parse_args(argv)
-    require_shared_data(ap, args.data_dir, "utkinect/joints/actionLabel_modified.txt")
+    require_shared_data(ap, args.data_dir, UTKINECT_LABELS)
     prepare_output(ap, "--out", args.out)
 
     data = uniform_sequences(args.data_dir)
