@@ -60,8 +60,8 @@ class PerceptionParams:
 
     def __post_init__(self):
         # here 0 turns it off (None below); the estimator's own message spoke of None
-        if not self.adaptive_range_m >= 0:
-            raise ValueError(f'adaptive_range_m: expected >= 0 metres (0: off), got '
+        if not 0 <= self.adaptive_range_m < np.inf:
+            raise ValueError(f'adaptive_range_m: expected finite >= 0 metres (0: off), got '
                              f'{self.adaptive_range_m!r}')
         # Let the estimator check its own hyperparameters, once, here.
         self.region_growing()._check_params()

@@ -32,8 +32,9 @@ class PlaneClusteringParams:
 
     def __post_init__(self):
         for name in ('voxel_size', 'plane_distance', 'cluster_eps'):
-            if not getattr(self, name) > 0:
-                raise ValueError(f'{name}: expected > 0 metres, got {getattr(self, name)}')
+            # inf was accepted: one voxel, plane or cluster of the whole cloud
+            if not 0 < getattr(self, name) < np.inf:
+                raise ValueError(f'{name}: expected finite > 0 metres, got {getattr(self, name)}')
         for name in ('max_planes', 'min_plane_points', 'min_cluster_points',
                      'min_segment_points', 'ransac_iterations'):
             if getattr(self, name) < 0:

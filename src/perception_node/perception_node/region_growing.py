@@ -151,11 +151,13 @@ class RegionGrowing:
         if not 0.0 < self.curvature_threshold <= 1.0 / 3.0:
             raise ValueError(f'curvature_threshold: expected (0, 1/3], '
                              f'got {self.curvature_threshold!r}')
-        if not self.distance_threshold_m > 0.0:
-            raise ValueError(f'distance_threshold_m: expected > 0 metres, '
+        # the bounds below are finite: an inf continuity threshold was accepted and turned
+        # the continuity test off (two parallel surfaces at different depths became one)
+        if not 0.0 < self.distance_threshold_m < np.inf:
+            raise ValueError(f'distance_threshold_m: expected finite > 0 metres, '
                              f'got {self.distance_threshold_m!r}')
-        if not self.distance_threshold_quadratic >= 0.0:
-            raise ValueError(f'distance_threshold_quadratic: expected >= 0 per metre, '
+        if not 0.0 <= self.distance_threshold_quadratic < np.inf:
+            raise ValueError(f'distance_threshold_quadratic: expected finite >= 0 per metre, '
                              f'got {self.distance_threshold_quadratic!r}')
         if not (is_int(self.min_segment_size) and is_int(self.max_segment_size)
                 and 1 <= self.min_segment_size <= self.max_segment_size):
@@ -166,11 +168,12 @@ class RegionGrowing:
             raise ValueError(f'stride: expected an int >= 1 pixels, got {self.stride!r}')
         if not (is_int(self.window) and self.window >= 3 and self.window % 2 == 1):
             raise ValueError(f'window: expected an odd int >= 3 pixels, got {self.window!r}')
-        if self.adaptive_range_m is not None and not self.adaptive_range_m > 0.0:
-            raise ValueError(f'adaptive_range_m: expected None or > 0 metres, '
+        if self.adaptive_range_m is not None and not 0.0 < self.adaptive_range_m < np.inf:
+            raise ValueError(f'adaptive_range_m: expected None or finite > 0 metres, '
                              f'got {self.adaptive_range_m!r}')
-        if not self.max_window_scale >= 1.0:
-            raise ValueError(f'max_window_scale: expected >= 1, got {self.max_window_scale!r}')
+        if not 1.0 <= self.max_window_scale < np.inf:
+            raise ValueError(f'max_window_scale: expected finite >= 1, '
+                             f'got {self.max_window_scale!r}')
         if not 0.0 <= self.relaxed_curvature_threshold <= 1.0 / 3.0:
             raise ValueError(f'relaxed_curvature_threshold: expected [0, 1/3] (0: off), '
                              f'got {self.relaxed_curvature_threshold!r}')
@@ -179,10 +182,11 @@ class RegionGrowing:
                              f'got {self.relaxed_angle_threshold_deg!r}')
         if not (is_int(self.absorb_rounds) and self.absorb_rounds >= 0):
             raise ValueError(f'absorb_rounds: expected an int >= 0, got {self.absorb_rounds!r}')
-        if not self.voxel_size_m >= 0.0:
-            raise ValueError(f'voxel_size_m: expected >= 0 metres, got {self.voxel_size_m!r}')
-        if not self.radius_m > 0.0:
-            raise ValueError(f'radius_m: expected > 0 metres, got {self.radius_m!r}')
+        if not 0.0 <= self.voxel_size_m < np.inf:
+            raise ValueError(f'voxel_size_m: expected finite >= 0 metres, '
+                             f'got {self.voxel_size_m!r}')
+        if not 0.0 < self.radius_m < np.inf:
+            raise ValueError(f'radius_m: expected finite > 0 metres, got {self.radius_m!r}')
         if not (is_int(self.max_nn) and self.max_nn >= 3):
             raise ValueError(f'max_nn: expected an int >= 3, got {self.max_nn!r}')
 

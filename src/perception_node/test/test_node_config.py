@@ -37,11 +37,50 @@ def test_every_pipeline_parameter_is_declared_with_a_description():
     ({'cluster_eps': -1.0}, 'cluster_eps'),
     ({'seed': -1}, 'seed: expected an int >= 0'),
     ({'region_growing.adaptive_range_m': -1.0},
-     r'adaptive_range_m: expected >= 0 metres \(0: off\)'),
+     r'adaptive_range_m: expected finite >= 0 metres \(0: off\)'),
 ])
 def test_bad_parameters_are_refused_naming_them(overrides, match):
     with pytest.raises(ValueError, match=match):
         node._config_from(_values(**overrides))
+
+
+FLOAT_PARAMETERS = sorted(name for name, (default, _) in node._all_parameters().items()
+                          if isinstance(default, float))
+
+
+def test_the_float_parameters_are_the_ones_checked_below():
+    # a float parameter added later gets the inf/NaN test below without being listed
+    assert 'region_growing.distance_threshold_m' in FLOAT_PARAMETERS
+    assert 'cluster_eps' in FLOAT_PARAMETERS and len(FLOAT_PARAMETERS) == 13
+
+
+@pytest.mark.parametrize('name', FLOAT_PARAMETERS)
+@pytest.mark.parametrize('value', [float('inf'), float('-inf'), float('nan')])
+def test_every_float_parameter_refuses_a_value_of_no_finite_size(name, value):
+    # distance_threshold_m = inf was accepted: no continuity test, parallel surfaces joined
+    short = name.removeprefix(node.RG_PREFIX)
+    with pytest.raises(ValueError, match=f'^{short}: expected .*, got {value}$'):
+        node._config_from(_values(**{name: value}))
+
+
+def test_a_run_time_change_to_inf_is_refused_and_the_old_value_kept():
+    import rclpy
+    from rclpy.parameter import Parameter
+
+    rclpy.init()
+    try:
+        perception = node.PerceptionNode()
+        try:
+            result = perception.set_parameters(
+                [Parameter('region_growing.distance_threshold_m', value=float('inf'))])[0]
+            assert not result.successful
+            assert result.reason.startswith('distance_threshold_m: expected finite > 0 metres')
+            assert perception.config.perception.distance_threshold_m == 0.03
+            assert perception.get_parameter('region_growing.distance_threshold_m').value == 0.03
+        finally:
+            perception.destroy_node()
+    finally:
+        rclpy.try_shutdown()
 
 
 def test_region_growing_parameters_reach_the_pipeline():
