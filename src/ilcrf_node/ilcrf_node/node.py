@@ -64,7 +64,8 @@ _PARAMETERS = {
     'alpha_h': (1.0, 'Concentration of the Dirichlet process over latent humans (finite, > 0).'),
     'gibbs_sweeps': (40, 'Gibbs sweeps per inference (2 to 10000); the first quarter is burn-in.'),
     'seed': (0, 'Default seed of the sampler (>= 0; used when a request gives seed 0).'),
-    'frame_id': ('world', 'Frame of the scene, the placements and the humans.'),
+    'frame_id': ('world', 'Frame of the scene, the placements and the humans (a tf2 frame '
+                          'name: not empty, no leading "/").'),
     'heatmap_resolution': (0.1, 'Cell edge of the placement heatmaps, metres (>= 0.01).'),
 }
 
@@ -108,6 +109,10 @@ def _check(name, value):
         return f'gibbs_sweeps: expected 2 to {MAX_GIBBS_SWEEPS}, got {value}'
     if name == 'seed' and value < 0:
         return f'seed: expected >= 0, got {value}'
+    # an empty frame_id was stamped on every marker and pose (RViz drops them: no frame '');
+    # tf2 refuses frame names with a leading '/'
+    if name == 'frame_id' and (not value.strip() or value.startswith('/')):
+        return f'frame_id: expected a tf2 frame name (not empty, no leading "/"), got {value!r}'
     if name == 'heatmap_resolution' and not MIN_HEATMAP_RESOLUTION_M <= value < math.inf:
         return (f'heatmap_resolution: expected finite metres >= {MIN_HEATMAP_RESOLUTION_M}, '
                 f'got {value}')

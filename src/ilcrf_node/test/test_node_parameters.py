@@ -29,7 +29,10 @@ def ros_args():
                                           ('gibbs_sweeps:=1000000000', 'gibbs_sweeps'),
                                           ('seed:=-1', 'seed: expected >= 0'),
                                           ('heatmap_resolution:=0.000000001',
-                                           'heatmap_resolution: expected finite')])
+                                           'heatmap_resolution: expected finite'),
+                                          # stamped on every marker and pose, which RViz drops
+                                          ("frame_id:=''", 'frame_id: expected a tf2 frame'),
+                                          ('frame_id:=/world', 'frame_id: expected a tf2 frame')])
 def test_bad_start_up_value_is_refused_naming_it(ros_args, param, match):
     ros_args(param)
     with pytest.raises(ValueError, match=match):
@@ -44,6 +47,11 @@ def test_bad_run_time_value_is_refused_and_the_old_one_kept(ros_args):
         result = node.set_parameters([Parameter('heatmap_resolution', value=0.0)])[0]
         assert not result.successful and 'heatmap_resolution' in result.reason
         assert node.get_parameter('heatmap_resolution').value == 0.2
+        for frame in ('', '  ', '/world'):
+            result = node.set_parameters([Parameter('frame_id', value=frame)])[0]
+            assert not result.successful and result.reason.startswith('frame_id: expected')
+        assert node.get_parameter('frame_id').value == 'world'
+        assert node.set_parameters([Parameter('frame_id', value='map')])[0].successful
     finally:
         node.destroy_node()
 
