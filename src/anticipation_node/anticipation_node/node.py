@@ -5,13 +5,14 @@ Subscribes
     a late frame is worth nothing and best effort also accepts reliable publishers such as a
     bag replay). Frames are kept per ``person_id`` (of the last ``MAX_PEOPLE`` people heard
     of, with a warning when one is forgotten); lost joints (NaN / zero confidence) are
-    filled from the last frame or the frame is dropped, late frames and frames that are no
-    skeleton in metres are dropped, and a stamp more than ``history_s`` older than the newest
+    filled from the last frame or the frame is dropped, late frames, frames stamped before the
+    epoch (``sec < 0``) and frames that are no skeleton in metres are dropped, and a stamp more than ``history_s`` older than the newest
     (a bag played again) starts that person's history anew (``skeleton_history.py``); a
     warning at most every 5 s counts the dropped frames per person and reason.
     ``object_tracks`` (scene_interfaces/ObjectTrack, reliable, depth 10): recorded (the last
-    ``MAX_OBJECTS`` objects heard of) and listed in the futures; classes outside the CAD-120
-    vocabulary are ignored with a warning.
+    ``max_objects`` objects heard of; the one heard of longest ago is forgotten, with a
+    throttled warning) and listed in the futures; classes outside the CAD-120 vocabulary are
+    ignored with a warning.
 Publishes (reliable, depth 10; markers depth 1)
     ``anticipations`` (ActivityAnticipation) at ``rate_hz`` for every person whose history is
     long enough: the top-k futures with right-hand trajectories.
@@ -19,11 +20,12 @@ Publishes (reliable, depth 10; markers depth 1)
     skeletons.
 Services
     ``anticipate`` (Anticipate): anticipation for a given history (at most
-    ``MAX_REQUEST_FRAMES`` frames; ``horizon_s`` and ``top_k`` 0 take the parameters); bad
-    requests get ``success=False`` and a message saying what was wrong.
+    ``MAX_REQUEST_FRAMES`` frames, none stamped before the epoch, and at most ``max_objects``
+    object tracks; ``horizon_s`` and ``top_k`` 0 take the parameters); bad requests get
+    ``success=False`` and a message saying what was wrong.
 Parameters (``config/anticipation_node.yaml``)
-    ``horizon_s``, ``top_k``, ``seed``, ``min_history_s`` and ``rate_hz`` take effect when set
-    at run time; ``model_path``, ``data_dir`` and ``history_s`` are read at start-up only (a
+    ``horizon_s``, ``top_k``, ``seed``, ``min_history_s``, ``rate_hz`` and ``max_objects`` take
+    effect when set at run time; ``model_path``, ``data_dir`` and ``history_s`` are read at start-up only (a
     change is refused with that reason).
 
 The model is the GP-LCRF hand model (``hand_anticipation.py``), read on a worker thread: by
@@ -85,6 +87,9 @@ _PARAMETERS = {
     'rate_hz': (2.0, 'Rate of published anticipations per person, Hz (0, 30].'),
     'history_s': (3.0, 'Seconds of skeleton history kept per person [1, 100].'),
     'min_history_s': (0.6, 'Shortest history anticipated from, seconds (>= 0.6, < history_s).'),
+    'max_objects': (64, 'Most object tracks an anticipate request may carry (more: refused) and '
+                        'objects remembered from object_tracks (more: the one heard of longest '
+                        'ago is forgotten), >= 1.'),
 }
 #: Read at start-up only (the model and the per-person histories are built from them): a
 #: change at run time is refused, not silently ignored.
@@ -92,10 +97,9 @@ STARTUP_ONLY = ('model_path', 'data_dir', 'history_s')
 # Most skeleton frames an Anticipate request may carry (100 s at 30 Hz): the service keeps
 # only the last history_s seconds, and each frame costs about 0.2 ms to convert and check.
 MAX_REQUEST_FRAMES = 3000
-# People and objects remembered from the topics (a Kinect tracks 6 people): beyond these, the
-# person or object heard of longest ago is forgotten, so new ids cannot exhaust memory.
+# People remembered from the topic (a Kinect tracks 6 people): beyond these, the person heard
+# of longest ago is forgotten, so new ids cannot exhaust memory (objects: max_objects).
 MAX_PEOPLE = 32
-MAX_OBJECTS = 64
 # Shortest horizon: one step of the anticipated trajectory (a shorter one has no point in it).
 MIN_HORIZON_S = 1.0 / RATE_HZ
 # Longest history kept per person (the MAX_REQUEST_FRAMES of a request, at 30 Hz).
@@ -116,6 +120,7 @@ class AnticipationConfig:
     rate_hz: float
     history_s: float
     min_history_s: float
+    max_objects: int
 
 
 def _config_from(v: dict) -> AnticipationConfig:
@@ -134,9 +139,12 @@ def _config_from(v: dict) -> AnticipationConfig:
     if not 0.6 <= v['min_history_s'] < v['history_s']:
         raise ValueError(f"min_history_s: expected >= 0.6 s and below history_s "
                          f"({v['history_s']:g} s, the history kept), got {v['min_history_s']}")
+    if v['max_objects'] < 1:
+        raise ValueError(f"max_objects: expected >= 1 object tracks, got {v['max_objects']}")
     return AnticipationConfig(str(v['model_path']), float(v['horizon_s']), int(v['top_k']),
                               int(v['seed']), str(v['data_dir']), float(v['rate_hz']),
-                              float(v['history_s']), float(v['min_history_s']))
+                              float(v['history_s']), float(v['min_history_s']),
+                              int(v['max_objects']))
 
 
 class AnticipationNode(Node):
@@ -186,7 +194,8 @@ class AnticipationNode(Node):
         return {n: self.get_parameter(n).value for n in _PARAMETERS}
 
     def _on_set_parameters(self, params):
-        """Apply horizon_s, top_k, seed, min_history_s and rate_hz; refuse STARTUP_ONLY ones."""
+        """Apply horizon_s, top_k, seed, min_history_s, rate_hz and max_objects; refuse
+        STARTUP_ONLY ones."""
         fixed = sorted({p.name for p in params} & set(STARTUP_ONLY))
         if fixed:
             return SetParametersResult(successful=False,
@@ -204,6 +213,7 @@ class AnticipationNode(Node):
         if config.rate_hz != self.config.rate_hz:
             self._timer.timer_period_ns = int(round(1e9 / config.rate_hz))
         self.config = config
+        self._forget_objects(config.max_objects)
         return SetParametersResult(successful=True)
 
     # ---------------------------------------------------------------- model
@@ -282,8 +292,20 @@ class AnticipationNode(Node):
         with self._lock:
             self._objects.pop(msg.object_id, None)      # the latest heard of last
             self._objects[msg.object_id] = msg.object_class
-            while len(self._objects) > MAX_OBJECTS:
-                del self._objects[next(iter(self._objects))]
+        self._forget_objects(self.config.max_objects)
+
+    def _forget_objects(self, limit):
+        """Forget the objects heard of longest ago beyond ``limit``, with a throttled warning."""
+        with self._lock:
+            forgotten = []
+            while len(self._objects) > limit:
+                oldest = next(iter(self._objects))
+                del self._objects[oldest]
+                forgotten.append(oldest)
+        if forgotten:
+            self.get_logger().warn(f'more than max_objects={limit} objects: forgot '
+                                   f'{forgotten[:10]}{" ..." if len(forgotten) > 10 else ""} '
+                                   f'(heard of longest ago)', throttle_duration_sec=5.0)
 
     # ---------------------------------------------------------------- periodic anticipation
     def _on_timer(self):
@@ -361,6 +383,17 @@ class AnticipationNode(Node):
             response.message = (f'history: {len(request.history)} frames, more than the '
                                 f'{MAX_REQUEST_FRAMES} accepted; send the last '
                                 f'{self.config.history_s:g} s (the history the node uses)')
+            return response
+        if len(request.objects) > self.config.max_objects:
+            response.message = (f'objects: {len(request.objects)} object tracks, more than the '
+                                f'{self.config.max_objects} accepted (parameter max_objects)')
+            return response
+        before_epoch = [i for i, f in enumerate(request.history) if f.header.stamp.sec < 0]
+        if before_epoch:
+            first = request.history[before_epoch[0]].header.stamp
+            response.message = (f'history: {len(before_epoch)} of {len(request.history)} frames '
+                                f'stamped before the epoch (first: frame {before_epoch[0]}, '
+                                f'sec={first.sec}); stamps are expected >= 0 s')
             return response
         for field, values in (('person_id', {f.person_id for f in request.history}),
                               ('header.frame_id', {f.header.frame_id for f in request.history})):

@@ -3,6 +3,8 @@
 Frames arrive from a tracker with lost joints (NaN or zero confidence) and, over a network,
 sometimes late. ``SkeletonHistory`` keeps the last ``max_history_s`` seconds:
 
+* a frame stamped before the epoch (a negative stamp) is rejected (``"negative_stamp"``), as is
+  one with a non-finite stamp (``"bad_stamp"``);
 * a frame older than (or as old as) the newest accepted one is rejected (``"out_of_order"``),
   unless it is more than ``max_history_s`` older: the sender's clock jumped back (a bag replayed
   again or looped, a restarted tracker), so the history is cleared and the frame starts a new one
@@ -85,7 +87,7 @@ class SkeletonHistory:
 
         Parameters
         ----------
-        stamp_s : float, seconds
+        stamp_s : float, seconds since the epoch (>= 0)
         joints : (15, 3) float, metres (NaN for lost joints)
         confidence : (15,) float in [0, 1] or None
         """
@@ -94,6 +96,8 @@ class SkeletonHistory:
             raise ValueError(f"joints: expected (15, 3) metres, got {j.shape}")
         if not np.isfinite(stamp_s):
             return "bad_stamp"
+        if stamp_s < 0:     # before the epoch: no clock stamps frames so (sec < 0 in a message)
+            return "negative_stamp"
         restart = bool(self._frames) and stamp_s < self._frames[-1][0] - self.max_history_s
         if self._frames and stamp_s <= self._frames[-1][0] and not restart:
             return "out_of_order"

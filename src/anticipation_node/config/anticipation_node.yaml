@@ -12,3 +12,4 @@
     rate_hz: 2.0    # Rate of published anticipations per person, Hz (0, 30].
     history_s: 3.0    # Seconds of skeleton history kept per person [1, 100].
     min_history_s: 0.6    # Shortest history anticipated from, seconds (>= 0.6, < history_s).
+    max_objects: 64    # Most object tracks an anticipate request may carry (more: refused) and objects remembered from object_tracks (more: the one heard of longest ago is forgotten), >= 1.

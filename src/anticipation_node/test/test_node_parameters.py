@@ -204,3 +204,90 @@ def test_markers_live_two_periods_of_rate_hz(anticipation, monkeypatch):
     while not sent and time.monotonic() < deadline:
         time.sleep(0.01)
     assert sent and all(m.lifetime.sec == 4 and m.lifetime.nanosec == 0 for m in sent[0].markers)
+
+
+def _wait_for_model(node):
+    deadline = time.monotonic() + 30.0   # the shipped model loads on a worker thread
+    while node.model is None and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert node.model is not None, node.model_error
+
+
+@pytest.mark.parametrize('value', [0, -3])
+def test_a_max_objects_below_one_is_refused(anticipation, value):
+    result = _set(anticipation, 'max_objects', value)
+    assert not result.successful and 'max_objects: expected >= 1' in result.reason, result.reason
+    assert anticipation.config.max_objects == 64
+
+
+def test_a_request_with_more_objects_than_max_objects_is_refused_and_the_next_served(
+        anticipation):
+    """20,000 object tracks were accepted (0.5 s of the service's thread) and listed."""
+    from scene_interfaces.msg import ObjectTrack
+    _wait_for_model(anticipation)
+    assert _set(anticipation, 'max_objects', 3).successful
+    many, answer = _request(horizon_s=1.0)
+    many.objects = [ObjectTrack(object_id=f'o{k}', object_class='cup') for k in range(4)]
+    response = anticipation._on_anticipate(many, answer)
+    assert not response.success
+    assert response.message == ('objects: 4 object tracks, more than the 3 accepted '
+                                '(parameter max_objects)'), response.message
+    few, answer = _request(horizon_s=1.0)
+    few.objects = many.objects[:3]
+    response = anticipation._on_anticipate(few, answer)
+    assert response.success, response.message
+    assert response.anticipation.futures[0].object_ids == ['o0', 'o1', 'o2']
+
+
+def test_the_topic_remembers_max_objects_and_warns_of_the_forgotten(anticipation, monkeypatch):
+    from scene_interfaces.msg import ObjectTrack
+    warnings = []
+    monkeypatch.setattr(anticipation, 'get_logger', lambda: _Recorder(warnings))
+    assert _set(anticipation, 'max_objects', 2).successful
+    for k in range(3):
+        anticipation._on_object(ObjectTrack(object_id=f'o{k}', object_class='cup'))
+    assert list(anticipation._objects) == ['o1', 'o2']
+    assert any("more than max_objects=2 objects: forgot ['o0']" in w for w in warnings), warnings
+    assert _set(anticipation, 'max_objects', 1).successful      # a lower limit applies at once
+    assert list(anticipation._objects) == ['o2']
+
+
+class _Recorder:
+    """A logger that keeps the warnings."""
+
+    def __init__(self, out):
+        self.out = out
+
+    def warn(self, message, **kwargs):
+        self.out.append(message)
+
+    def info(self, message, **kwargs):
+        pass
+
+
+def test_frames_stamped_before_the_epoch_are_dropped_and_counted(anticipation, monkeypatch):
+    """They were accepted and their stamp echoed back in the anticipations."""
+    from anticipation_node.anticipation_conversion import arrays_to_frame
+    warnings = []
+    monkeypatch.setattr(anticipation, 'get_logger', lambda: _Recorder(warnings))
+    t, joints = arm_swing_sequence(seconds=1.0, seed=5)
+    for a, b in zip(t, joints):
+        frame = arrays_to_frame(a, b, person_id='p1')
+        frame.header.stamp.sec = -5
+        anticipation._on_frame(frame)
+    assert warnings == ["skeleton frames dropped: 1 of 'p1' (negative_stamp)"]  # then throttled
+    assert anticipation._dropped == {('p1', 'negative_stamp'): len(t) - 1}
+    assert 'p1' not in anticipation._dirty and len(anticipation._histories['p1']) == 0
+
+
+def test_a_request_with_a_frame_stamped_before_the_epoch_is_refused(anticipation):
+    _wait_for_model(anticipation)
+    request, answer = _request(horizon_s=1.0)
+    request.history[4].header.stamp.sec = -1
+    response = anticipation._on_anticipate(request, answer)
+    assert not response.success
+    assert response.message.startswith('history: 1 of 30 frames stamped before the epoch '
+                                       '(first: frame 4, sec=-1)'), response.message
+    request, answer = _request(horizon_s=1.0)
+    response = anticipation._on_anticipate(request, answer)
+    assert response.success and response.anticipation.header.stamp.sec >= 0, response.message

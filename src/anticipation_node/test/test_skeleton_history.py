@@ -122,3 +122,17 @@ def test_a_jump_back_beyond_the_history_starts_it_anew():
     lost = J[0].copy()
     lost[0] = np.nan            # a filled joint would come from the other timeline
     assert h.add(t[0], lost) == "too_many_missing" and len(h) == 0
+
+
+def test_a_frame_stamped_before_the_epoch_is_rejected():
+    """A negative stamp (sec < 0) was accepted, and in a replay even started a new history."""
+    t, J = _frames(seconds=4.0)
+    h = SkeletonHistory(max_history_s=1.0)
+    assert h.add(-0.5, J[0]) == "negative_stamp" and len(h) == 0
+    for ti, ji in zip(t, J):
+        assert h.add(ti, ji) == ACCEPTED
+    assert h.add(-10.0, J[0]) == "negative_stamp"              # not a jump back: no restart
+    assert h.last_stamp == t[-1] and len(h) > 1
+    frames = [(ti - 0.05, ji, None) for ti, ji in zip(t[:5], J[:5])]
+    hist, reasons = history_from_frames(frames)
+    assert reasons == {"negative_stamp": 1} and len(hist) == 4     # only t[0] - 0.05 < 0
