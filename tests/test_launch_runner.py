@@ -121,3 +121,33 @@ def test_a_duration_of_no_time_is_refused(value, capsys):
     with pytest.raises(SystemExit) as stop:
         launch_runner.main([str(LAUNCH / 'perception.launch.yaml'), '--duration', value])
     assert stop.value.code == 2 and '--duration: expected seconds > 0' in capsys.readouterr().err
+
+
+def test_only_the_launch_file_is_required(capsys):
+    # 'the following arguments are required: launch_file, arguments': the optional
+    # name:=value list was named as required
+    with pytest.raises(SystemExit) as stop:
+        launch_runner.main([])
+    err = capsys.readouterr().err
+    assert stop.value.code == 2 and 'arguments are required: FILE\n' in err
+    assert ' [-h] [--duration SECONDS] FILE [name:=value ...]\n' in err
+
+
+def test_a_node_env_entry_reaches_the_child_and_may_override_the_runner_s(
+        installed_workspace, tmp_path, capsys):
+    path = tmp_path / 'env.launch.yaml'
+    path.write_text('launch:\n  - arg: {name: colour, default: "1"}\n'
+                    '  - node:\n      pkg: perception_node\n      exec: perception_node\n'
+                    '      env:\n        - {name: HH_RUNNER_TEST, value: a$(var colour)}\n'
+                    '        - {name: RCUTILS_COLORIZED_OUTPUT, value: $(var colour)}\n')
+    spec, = launch_runner.parse_launch(path, {})
+    assert spec.env == {'HH_RUNNER_TEST': 'a1', 'RCUTILS_COLORIZED_OUTPUT': '1'}
+    # RCUTILS_COLORIZED_OUTPUT, also set by the runner, was a TypeError ('multiple values')
+    probe = ('import os; print(os.environ["HH_RUNNER_TEST"], '
+             'os.environ["RCUTILS_COLORIZED_OUTPUT"], os.environ["PYTHONUNBUFFERED"])')
+    runner = launch_runner.Runner([launch_runner.NodeSpec('probe', [sys.executable, '-c', probe],
+                                                          spec.env)])
+    runner.start()
+    runner.wait(duration=30)
+    assert runner.shutdown() == 0
+    assert '[probe] a1 1 1\n' in capsys.readouterr().out

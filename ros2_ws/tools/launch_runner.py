@@ -169,9 +169,10 @@ def _node_spec(body: dict, args: dict) -> NodeSpec:
         _fields(remap, f'node {label}: remap', ('from', 'to'))
         ros += ['-r', f"{substitute(remap['from'], args)}:={substitute(remap['to'], args)}"]
     ros += shlex.split(substitute(body.get('ros_args', ''), args))
+    env = {}
     for e in body.get('env', []):
         _fields(e, f'node {label}: env', ('name', 'value'))
-    env = {e['name']: substitute(e['value'], args) for e in body.get('env', [])}
+        env[substitute(e['name'], args)] = substitute(e['value'], args)
     return NodeSpec(label, command + ['--ros-args'] + ros, env)
 
 
@@ -190,7 +191,10 @@ class Runner:
     def start(self):
         """Start every node in its own process group."""
         for spec in self.specs:
-            env = dict(os.environ, PYTHONUNBUFFERED='1', RCUTILS_COLORIZED_OUTPUT='0', **spec.env)
+            # a launch file's own PYTHONUNBUFFERED or RCUTILS_COLORIZED_OUTPUT wins (as
+            # keyword arguments of dict() they were a TypeError: 'multiple values')
+            env = {**os.environ, 'PYTHONUNBUFFERED': '1', 'RCUTILS_COLORIZED_OUTPUT': '0',
+                   **spec.env}
             proc = subprocess.Popen(spec.command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                                     stdin=subprocess.DEVNULL, env=env, start_new_session=True)
             self.processes[spec.name] = proc
@@ -266,9 +270,12 @@ class Runner:
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
-    parser.add_argument('launch_file', type=Path)
-    parser.add_argument('arguments', nargs='*', help='launch arguments as name:=value')
-    parser.add_argument('--duration', type=seconds, default=None,
+    parser.add_argument('launch_file', type=Path, metavar='FILE', help='a YAML launch file')
+    # default=[]: a '*' positional without a default is required to argparse ('the following
+    # arguments are required: launch_file, arguments' when the file was missing)
+    parser.add_argument('arguments', nargs='*', default=[], metavar='name:=value',
+                        help='launch arguments (optional; the file declares them)')
+    parser.add_argument('--duration', type=seconds, default=None, metavar='SECONDS',
                         help='stop every node after this many seconds (default: run until Ctrl-C)')
     opts = parser.parse_args(argv)
     overrides = {}
