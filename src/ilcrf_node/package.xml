@@ -15,6 +15,8 @@
   <exec_depend>visualization_msgs</exec_depend>
   <exec_depend>scene_interfaces</exec_depend>
   <exec_depend>perception_node</exec_depend>
+  <!-- the 20 -> 15 joint mapping of UTKinect and the shared data paths (skeleton.py) -->
+  <exec_depend>anticipation_node</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
 

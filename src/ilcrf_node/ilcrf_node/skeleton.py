@@ -3,32 +3,15 @@
 The thesis clusters the 15-joint skeletons of the Cornell Activity Dataset-60
 (OpenNI/NITE joints) into six pose types (Sec. 3.1, Fig. 3.1).  The data we
 have are the UTKinect-Action3D skeletons (Kinect SDK, 20 joints), so each frame
-is reduced to the same 15 joints:
-
-==  ===============  ===========================  ========================
-#   15-joint name    UTKinect (Kinect SDK) joint  column in the 20-joint row
-==  ===============  ===========================  ========================
-0   head             Head                         3
-1   neck             ShoulderCenter               2
-2   torso            Spine                        1
-3   left_shoulder    ShoulderLeft                 4
-4   left_elbow       ElbowLeft                    5
-5   right_shoulder   ShoulderRight                8
-6   right_elbow      ElbowRight                   9
-7   left_hip         HipLeft                      12
-8   left_knee        KneeLeft                     13
-9   right_hip        HipRight                     16
-10  right_knee       KneeRight                    17
-11  left_hand        HandLeft                     7
-12  right_hand       HandRight                    11
-13  left_foot        FootLeft                     15
-14  right_foot       FootRight                    19
-==  ===============  ===========================  ========================
-
-The order is the CAD-60/OpenNI order of ``scene_interfaces/msg/SkeletonFrame``.
+is reduced to the same 15 joints, in the CAD-60/OpenNI order of
+``scene_interfaces/msg/SkeletonFrame``, by the one mapping of the project,
+``anticipation_node.utkinect.KINECT20_TO_THESIS15`` (its module docstring has
+the table; anticipation_node learns its skeleton model from the same data).
 Dropped: HipCenter (0), WristLeft (6), WristRight (10), AnkleLeft (14),
 AnkleRight (18); NITE has no wrist or ankle joints and its torso joint is the
-spine joint.  "Left" is the subject's left, as in both SDKs.
+spine joint.  "Left" is the subject's left, as in both SDKs.  The shared data
+folder and the label file read are also anticipation_node's
+(``anticipation_node.data_paths``).
 
 Every frame is expressed in a canonical body frame: z up with z = 0 on the
 floor, origin under the pelvis (mid-point of the two hips), the body facing +x
@@ -40,25 +23,27 @@ the floor is the 2nd percentile of the foot heights along it.
 
 from __future__ import annotations
 
-import os
 import re
 from pathlib import Path
 
 import numpy as np
+from anticipation_node.data_paths import UTKINECT_LABELS, default_data_dir
+from anticipation_node.utkinect import (ACTIONS, KINECT20_NAMES, KINECT20_TO_THESIS15,
+                                        THESIS15_NAMES, to_thesis15)
 
-JOINT_NAMES = (
-    'head', 'neck', 'torso',
-    'left_shoulder', 'left_elbow', 'right_shoulder', 'right_elbow',
-    'left_hip', 'left_knee', 'right_hip', 'right_knee',
-    'left_hand', 'right_hand', 'left_foot', 'right_foot',
-)
+__all__ = ['JOINT_NAMES', 'N_JOINTS', 'JOINT', 'UTKINECT_TO_15', 'BONES', 'ACTIONS',
+           'UTKINECT_LABELS', 'default_data_dir', 'read_utkinect_sequence', 'read_action_labels',
+           'canonical_frame', 'to_body_frame', 'load_utkinect_poses']
+
+JOINT_NAMES = THESIS15_NAMES
 N_JOINTS = len(JOINT_NAMES)
 JOINT = {name: i for i, name in enumerate(JOINT_NAMES)}
 
 #: For each of the 15 joints, its column (0-19) in a UTKinect/Kinect SDK row.
-UTKINECT_TO_15 = np.array([3, 2, 1, 4, 5, 8, 9, 12, 13, 16, 17, 7, 11, 15, 19])
-UTKINECT_HIP_CENTER = 0
-UTKINECT_SHOULDER_CENTER = 2
+UTKINECT_TO_15 = np.array(KINECT20_TO_THESIS15)
+UTKINECT_HIP_CENTER = KINECT20_NAMES.index('HipCenter')
+UTKINECT_SHOULDER_CENTER = KINECT20_NAMES.index('ShoulderCenter')
+UTKINECT_FEET = [KINECT20_NAMES.index('FootLeft'), KINECT20_NAMES.index('FootRight')]
 
 #: Bones as (parent, child) index pairs of the 15-joint skeleton, for drawing
 #: and for the collision points sampled along the limbs (Sec. 3.3.3).
@@ -79,18 +64,6 @@ BONES = (
     (JOINT['right_knee'], JOINT['right_foot']),
     (JOINT['left_hip'], JOINT['right_hip']),
 )
-
-ACTIONS = ('walk', 'sitDown', 'standUp', 'pickUp', 'carry', 'throw', 'push',
-           'pull', 'waveHands', 'clapHands')
-
-
-def default_data_dir():
-    """Return the shared data folder: ``$SHARED_DATA_DIR`` or ``<repo>/../shared/data``."""
-    env = os.environ.get('SHARED_DATA_DIR')
-    if env:
-        return Path(env)
-    # src/ilcrf_node/ilcrf_node/skeleton.py -> repository root is parents[3]
-    return Path(__file__).resolve().parents[3].parent / 'shared' / 'data'
 
 
 def read_utkinect_sequence(path):
@@ -155,7 +128,7 @@ def canonical_frame(joints20):
     torso /= np.linalg.norm(torso, axis=1, keepdims=True) + 1e-12
     up = np.median(torso, axis=0)
     up /= np.linalg.norm(up)
-    feet = joints20[:, [15, 19]] @ up
+    feet = joints20[:, UTKINECT_FEET] @ up
     return up, float(np.percentile(feet, 2.0))
 
 
@@ -173,8 +146,9 @@ def to_body_frame(joints20, up, floor):
     (f, 15, 3) float64, metres
         Joints with z above the floor, the pelvis above the origin, facing +x.
     """
-    joints20 = np.asarray(joints20, dtype=np.float64)
-    j15 = joints20[:, UTKINECT_TO_15]
+    j15 = to_thesis15(joints20)
+    if j15.ndim != 3:
+        raise ValueError(f'joints20: expected (f, 20, 3) metres, got {np.shape(joints20)}')
     left = 0.5 * (j15[:, JOINT['left_hip']] + j15[:, JOINT['left_shoulder']])
     right = 0.5 * (j15[:, JOINT['right_hip']] + j15[:, JOINT['right_shoulder']])
     # facing = (left - right) x up: the body's forward direction.
@@ -201,7 +175,7 @@ def load_utkinect_poses(data_dir=None, actions=ACTIONS, step=1):
         :func:`default_data_dir`.
     actions : sequence of str
         Keep frames inside these labelled action segments
-        (``actionLabel_modified.txt``).
+        (``UTKINECT_LABELS``: ``utkinect/joints/actionLabel_modified.txt``).
     step : int
         Keep every ``step``-th frame.
 
@@ -211,10 +185,11 @@ def load_utkinect_poses(data_dir=None, actions=ACTIONS, step=1):
     action_index : (n,) int64
         Index into ``actions`` of each frame's action.
     """
-    root = Path(default_data_dir() if data_dir is None else data_dir) / 'utkinect' / 'joints'
+    label_path = Path(default_data_dir() if data_dir is None else data_dir) / UTKINECT_LABELS
+    root = label_path.parent
     if not root.is_dir():
         raise FileNotFoundError(f'data_dir: no UTKinect skeletons under {root}')
-    labels = read_action_labels(root / 'actionLabel_modified.txt')
+    labels = read_action_labels(label_path)
     poses, action_index = [], []
     for seq in sorted(labels):
         frames, joints = read_utkinect_sequence(root / f'joints_{seq}.txt')

@@ -1,9 +1,14 @@
+import re
+from pathlib import Path
+
 import numpy as np
 import pytest
 
-from ilcrf_node.skeleton import (JOINT, JOINT_NAMES, UTKINECT_TO_15, canonical_frame,
-                                 default_data_dir, load_utkinect_poses, read_action_labels,
-                                 to_body_frame)
+from ilcrf_node.skeleton import (JOINT, JOINT_NAMES, UTKINECT_LABELS, UTKINECT_TO_15,
+                                 canonical_frame, default_data_dir, load_utkinect_poses,
+                                 read_action_labels, to_body_frame)
+
+SRC = Path(__file__).resolve().parents[2]
 
 
 def _kinect_standing(n=50, tilt=0.2, seed=0):
@@ -28,6 +33,44 @@ def _kinect_standing(n=50, tilt=0.2, seed=0):
 def test_mapping_is_a_permutation_of_kept_joints():
     assert len(JOINT_NAMES) == 15 and len(set(UTKINECT_TO_15)) == 15
     assert JOINT['torso'] == 2 and UTKINECT_TO_15[JOINT['head']] == 3
+
+
+def test_the_mapping_has_one_copy_anticipation_node_s():
+    """ilcrf_node and anticipation_node held one 20 -> 15 mapping each; a change of one would
+    have given the two packages different skeletons of the same UTKinect frames."""
+    from anticipation_node.utkinect import KINECT20_TO_THESIS15, THESIS15_NAMES, to_thesis15
+    assert UTKINECT_TO_15.tolist() == list(KINECT20_TO_THESIS15)
+    assert JOINT_NAMES is THESIS15_NAMES
+    literal = re.compile(r'3,\s*2,\s*1,\s*4,\s*5,\s*8,\s*9,\s*12,\s*13,\s*16,\s*17')
+    holders = sorted(str(p.relative_to(SRC)) for p in SRC.glob('*/*/**/*.py')
+                     if literal.search(p.read_text()))
+    assert holders == ['anticipation_node/anticipation_node/utkinect.py'], holders
+    cam = _kinect_standing(n=3)
+    body = to_body_frame(cam, *canonical_frame(cam))
+    # the body frame is a rigid motion of the mapped joints: the same distances
+    mapped = to_thesis15(cam)
+    np.testing.assert_allclose(np.linalg.norm(body[:, 0] - body[:, 14], axis=1),
+                               np.linalg.norm(mapped[:, 0] - mapped[:, 14], axis=1))
+
+
+def test_to_body_frame_rejects_wrong_shapes():
+    with pytest.raises(ValueError, match='joints20'):
+        to_body_frame(np.zeros((5, 15, 3)), np.array([0.0, 0.0, 1.0]), 0.0)
+    with pytest.raises(ValueError, match='joints20'):
+        to_body_frame(np.zeros((20, 3)), np.array([0.0, 0.0, 1.0]), 0.0)
+
+
+def test_the_poses_are_read_from_the_label_file_the_programs_check(tmp_path):
+    """derive_poses checked for the label file by a path written out in it, the loader built
+    its own: both now use UTKINECT_LABELS."""
+    labels = tmp_path / UTKINECT_LABELS
+    labels.parent.mkdir(parents=True)
+    labels.write_text('s01_e01\nwalk: 2 4\n')
+    cam = _kinect_standing(n=5)
+    rows = np.hstack([np.arange(1, 6)[:, None], cam.reshape(5, 60)])
+    np.savetxt(labels.parent / 'joints_s01_e01.txt', rows)
+    poses, action = load_utkinect_poses(tmp_path)
+    assert poses.shape == (3, 15, 3) and action.tolist() == [0, 0, 0]
 
 
 def test_canonical_frame_recovers_up_floor_and_facing():

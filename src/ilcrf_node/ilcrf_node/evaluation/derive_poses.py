@@ -14,7 +14,7 @@ import numpy as np
 from perception_node.evaluation.cli import prepare_output, require_shared_data
 
 from ..poses import KIND_NAMES, derive_pose_types
-from ..skeleton import default_data_dir, load_utkinect_poses
+from ..skeleton import UTKINECT_LABELS, default_data_dir, load_utkinect_poses
 
 
 def main(argv=None):
@@ -26,7 +26,7 @@ def main(argv=None):
     parser.add_argument('--seed', type=int, default=0)
     parser.add_argument('--quick', action='store_true', help='use every 5th frame')
     args = parser.parse_args(argv)
-    require_shared_data(parser, args.data_dir, 'utkinect/joints/actionLabel_modified.txt')
+    require_shared_data(parser, args.data_dir, UTKINECT_LABELS)
     prepare_output(parser, '--out', args.out)
     poses, _ = load_utkinect_poses(args.data_dir, step=5 if args.quick else 1)
     library = derive_pose_types(poses, n_types=args.n_types, random_state=args.seed)
