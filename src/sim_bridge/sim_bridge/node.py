@@ -26,8 +26,9 @@ Services (one at a time; the camera keeps publishing while they run)
                        private copy of the scene and report whether it stays
 Moving the camera
     call ``set_camera_pose``, or set the parameters ``camera_eye`` and/or ``camera_target``
-    (``ros2 param set``); a pose outside the room or inside furniture is refused with the
-    reason.
+    (``ros2 param set``); a pose outside the room or inside furniture (in the tabletop demo
+    room: behind its walls, above them or inside the table or an object), or one that is
+    not finite, is refused with the reason.
 """
 from __future__ import annotations
 
@@ -62,9 +63,11 @@ from .tabletop_world import DEFAULT_CAMERA_EYE, DEFAULT_CAMERA_TARGET
 
 _PARAMETERS = {
     'rate_hz': (5.0, 'Publication rate of the camera topics, Hz (0 < rate <= 30).'),
-    'frame_id': ('world', 'Frame of the clouds and poses (z up).'),
+    'frame_id': ('world', 'Frame of the clouds and poses (z up; a tf2 frame name: not empty, '
+                          'no leading "/").'),
     'camera_eye': ([float(v) for v in DEFAULT_CAMERA_EYE],
-                   'Camera position [x, y, z], metres, world frame.'),
+                   'Camera position [x, y, z], metres, world frame; at start-up, in the tabletop '
+                   'demo room (inside its walls, 0.05-2.45 m high, not in the table).'),
     'camera_target': ([float(v) for v in DEFAULT_CAMERA_TARGET],
                       'Point the camera looks at [x, y, z], metres, world frame.'),
     'noise': (True, 'Apply the Kinect depth noise and disparity quantisation.'),
@@ -111,6 +114,9 @@ class SimBridgeConfig:
     def __post_init__(self):
         if not 0.0 < self.rate_hz <= 30.0:
             raise ValueError(f'rate_hz: expected (0, 30] Hz, got {self.rate_hz}')
+        if not self.frame_id.strip() or self.frame_id.startswith('/'):   # RViz drops '' frames
+            raise ValueError(f'frame_id: expected a tf2 frame name (not empty, no leading "/"), '
+                             f'got {self.frame_id!r}')
         for name in ('camera_eye', 'camera_target'):
             if len(getattr(self, name)) != 3:
                 raise ValueError(f'{name}: expected [x, y, z] metres, got {getattr(self, name)}')

@@ -25,7 +25,7 @@ from sim_bridge.stability import (DEFAULT_DURATION_S, DEFAULT_MAX_DISPLACEMENT_M
 from sim_bridge.tabletop_world import TabletopWorld
 from sim_bridge.views import default_views
 from sim_bridge.world import (NO_INSTANCE, NO_LABEL, CameraPoseError, GroundTruth, SceneWorld,
-                              check_camera_pose, part_label_index)
+                              part_label_index)
 
 #: Scene id of the tabletop demo room (it has no scene file).
 TABLETOP_SCENE_ID = 'tabletop_demo'
@@ -85,6 +85,10 @@ class _TabletopAdapter:
             instances[mask] = instance
         return GroundTruth(labels, instances)
 
+    def check_camera_pose(self, camera_to_world):
+        """The demo room's camera check (as SceneWorld.check_camera_pose)."""
+        return self.world.check_camera_pose(camera_to_world)
+
     def close(self):
         """Disconnect the demo world's client."""
         self.world.close()
@@ -96,7 +100,8 @@ class Simulator:
     Parameters
     ----------
     camera_eye, camera_target : (3,) float, metres
-        Initial camera of the tabletop demo room.
+        Initial camera of the tabletop demo room (checked as :meth:`check_camera` checks
+        it there).
     noise : bool
         Kinect depth noise and quantisation.
     seed : int
@@ -123,9 +128,13 @@ class Simulator:
         self._lock = threading.Lock()
         self._initial_camera = (tuple(camera_eye), tuple(camera_target))
         self._world = _TabletopAdapter()
+        try:
+            # a NaN eye was a NaN pose; one inside the table rendered the inside of the table
+            self._pose = self.check_camera(camera_eye, camera_target)
+        except CameraPoseError:
+            self._world.close()
+            raise
         self._kinect = self._new_kinect(self._world)
-        self._pose = look_at(np.asarray(camera_eye, dtype=float),
-                             np.asarray(camera_target, dtype=float))
         self._scene_json = ''
 
     def _new_kinect(self, world):
@@ -277,7 +286,8 @@ class Simulator:
         Raises
         ------
         CameraPoseError
-            Outside the room, below the floor, above the ceiling or inside furniture, a
+            Outside the room, below the floor, above the ceiling (the walls' top in the
+            tabletop demo room) or inside furniture (the table and its objects there), a
             point that is not finite, or a degenerate direction.
         """
         for name, point in (('eye', eye), ('target', target)):
@@ -289,9 +299,7 @@ class Simulator:
             pose = look_at(np.asarray(eye, dtype=float), np.asarray(target, dtype=float))
         except ValueError as exc:
             raise CameraPoseError(str(exc)) from None
-        if self.scene is not None:
-            check_camera_pose(self.scene, pose)
-        return pose
+        return self._world.check_camera_pose(pose)
 
     def move_camera(self, eye, target) -> str:
         """Move the camera (see :meth:`check_camera`)."""

@@ -399,6 +399,37 @@ class SceneWorld:
         self.close()
 
 
+def camera_position(camera_to_world):
+    """Check that a camera pose is a finite rigid transform and give its position.
+
+    Parameters
+    ----------
+    camera_to_world : (4, 4) float
+        Optical-frame pose.
+
+    Returns
+    -------
+    pose : (4, 4) float64
+    eye : (3,) float64, metres
+        The camera position.
+    where : str
+        The position as the refusals print it, ``'(x, y, z) m'``.
+
+    Raises
+    ------
+    CameraPoseError
+    """
+    pose = np.asarray(camera_to_world, dtype=float)
+    if pose.shape != (4, 4) or not np.isfinite(pose).all():
+        raise CameraPoseError(f'camera_to_world: expected a finite (4, 4) transform, got shape '
+                              f'{pose.shape}')
+    rot = pose[:3, :3]
+    if not np.allclose(rot @ rot.T, np.eye(3), atol=1e-6) or np.linalg.det(rot) < 0:
+        raise CameraPoseError('camera_to_world: the rotation block is not a rotation')
+    eye = pose[:3, 3]
+    return pose, eye, f'({eye[0]:.2f}, {eye[1]:.2f}, {eye[2]:.2f}) m'
+
+
 def check_camera_pose(scene: Scene, camera_to_world) -> np.ndarray:
     """Check that a camera is inside a scene's room and not inside any item.
 
@@ -417,15 +448,7 @@ def check_camera_pose(scene: Scene, camera_to_world) -> np.ndarray:
     CameraPoseError
         Naming the problem and the camera position.
     """
-    pose = np.asarray(camera_to_world, dtype=float)
-    if pose.shape != (4, 4) or not np.isfinite(pose).all():
-        raise CameraPoseError(f'camera_to_world: expected a finite (4, 4) transform, got shape '
-                              f'{pose.shape}')
-    rot = pose[:3, :3]
-    if not np.allclose(rot @ rot.T, np.eye(3), atol=1e-6) or np.linalg.det(rot) < 0:
-        raise CameraPoseError('camera_to_world: the rotation block is not a rotation')
-    eye = pose[:3, 3]
-    where = f'({eye[0]:.2f}, {eye[1]:.2f}, {eye[2]:.2f}) m'
+    pose, eye, where = camera_position(camera_to_world)
     if not points_in_polygon(eye[None, :2], np.asarray(scene.room.outline))[0]:
         raise CameraPoseError(f'camera at {where} is outside the room outline of '
                               f'{scene.scene_id}')

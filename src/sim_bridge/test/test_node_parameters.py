@@ -47,3 +47,43 @@ def test_a_negative_noise_seed_is_refused_at_start_up_naming_it():
             node_module.SimBridgeNode()
     finally:
         rclpy.shutdown()
+
+
+def test_the_demo_room_answers_a_camera_it_cannot_hold_and_keeps_serving(sim_bridge):
+    # only a NaN or eye == target was refused in the demo room; a camera inside the table
+    # or behind a wall was accepted and rendered
+    from geometry_msgs.msg import Point
+    from rclpy.parameter import Parameter
+    from scene_interfaces.srv import SetCameraPose
+
+    eye = list(sim_bridge.get_parameter('camera_eye').value)
+    pose = sim_bridge._sim.camera_pose
+    result = sim_bridge.set_parameters([Parameter('camera_eye', value=[2.0, 0.1, 0.72])])[0]
+    assert not result.successful and 'is inside the tableTop' in result.reason
+    nan = float('nan')
+    for where, words in (((nan, 0.0, 1.5), 'eye: expected [x, y, z] finite metres'),
+                         ((9.0, 0.0, 1.5), 'outside the tabletop demo room')):
+        response = sim_bridge._on_set_camera_pose(
+            SetCameraPose.Request(eye=Point(x=where[0], y=where[1], z=where[2]),
+                                  target=Point(x=2.0, y=0.0, z=0.74)), SetCameraPose.Response())
+        assert not response.success and words in response.message, response.message
+    assert list(sim_bridge.get_parameter('camera_eye').value) == eye
+    assert (sim_bridge._sim.camera_pose == pose).all()
+    response = sim_bridge._on_set_camera_pose(
+        SetCameraPose.Request(eye=Point(x=1.0, y=-1.0, z=1.5), target=Point(x=2.0, z=0.74)),
+        SetCameraPose.Response())
+    assert response.success and response.camera_pose.position.x == 1.0, response.message
+
+
+@pytest.mark.parametrize('param, match', [('camera_eye:=[.nan, 0.0, 1.6]', 'eye: expected'),
+                                          ('camera_eye:=[2.0, 0.1, 0.72]', 'inside the tableTop'),
+                                          ("frame_id:=''", 'frame_id: expected a tf2 frame')])
+def test_a_bad_start_camera_or_frame_is_refused_at_start_up_naming_it(param, match):
+    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    rclpy.init(args=['--ros-args', '-p', param, '-p', 'publish_images:=false'],
+               domain_id=50 + os.getpid() % 50)
+    try:
+        with pytest.raises(ValueError, match=match):
+            node_module.SimBridgeNode()
+    finally:
+        rclpy.shutdown()

@@ -195,3 +195,27 @@ def test_an_edit_that_fails_half_way_leaves_the_scene_as_it_was(monkeypatch):
         assert leaf['id'] in sim.capture().instance_names
     finally:
         sim.close()
+
+
+def test_the_demo_room_refuses_a_camera_it_cannot_hold_and_keeps_the_old_one(sim):
+    # only a non-finite or degenerate pose was refused in the demo room; inside the table
+    # or behind a wall was accepted
+    before = sim.camera_pose
+    for eye, words in (((2.0, 0.0, 0.73), 'inside the tableTop'),
+                       ((6.0, 0.0, 1.5), 'outside the tabletop demo room'),
+                       ((np.nan, 0.0, 1.5), r'eye: expected \[x, y, z\] finite')):
+        with pytest.raises(CameraPoseError, match=words):
+            sim.move_camera(eye, (2.0, 0.5, 0.0))
+        np.testing.assert_array_equal(sim.camera_pose, before)
+    assert 'camera at (1.00, -1.00, 1.50) m' == sim.move_camera((1.0, -1.0, 1.5), (2.0, 0.0, 0.74))
+    assert 'rebuilt tabletop_demo' == sim.reset()    # and the first camera again
+    np.testing.assert_allclose(sim.camera_pose[:3, 3], (0.3, -0.3, 1.6))
+
+
+@pytest.mark.parametrize('eye, words', [((np.nan, 0.0, 1.6), 'eye: expected'),
+                                        ((2.0, 0.0, 0.73), 'inside the tableTop'),
+                                        ((3.0, 0.5, 0.74), 'coincide')])
+def test_a_start_camera_the_demo_room_cannot_hold_is_refused(eye, words):
+    # NaN made a NaN pose, rendered into frames of no point
+    with pytest.raises(CameraPoseError, match=words):
+        Simulator(camera_eye=eye, camera_target=(3.0, 0.5, 0.74), noise=False)
