@@ -2,7 +2,8 @@
 
 ``anticipation_node`` loads it when ``model_path`` is ``'default'`` (the default; an empty
 ``model_path`` learns a model at start-up instead, with ``learn_default_model``), so that it
-answers as soon as it is up (the file loads in about 0.25 s) instead of learning for about half a
+answers as soon as it is up (the file loads in under 0.1 s, ``python -m
+anticipation_node.evaluation.benchmark --model-load 20``) instead of learning for about half a
 minute first. It is the 2-D GP-LCRF of the
 UTKinect evaluation (``evaluation/utkinect_trajectories.py``: the same hyperparameters
 ``EVALUATED``, the human-term weight chosen on the training sequences), learned on *all* ten

@@ -30,7 +30,8 @@ Parameters (``config/anticipation_node.yaml``)
 
 The model is the GP-LCRF hand model (``hand_anticipation.py``), read on a worker thread: by
 default (``model_path: default``) the one shipped with the package (``data/default_model.npz``,
-3.3 MB, rebuilt by ``python -m anticipation_node.default_model``; it loads in about 0.25 s); any
+3.3 MB, rebuilt by ``python -m anticipation_node.default_model``; it loads in under 0.1 s after
+about half a second of imports: ``benchmark --model-load``); any
 other ``.npz`` written by ``HandTrajectoryAnticipator.save``; or, when ``model_path`` is empty,
 one learned at start-up from the UTKinect skeletons under ``data_dir`` (default
 ``$SHARED_DATA_DIR``; about half a minute). Until it is ready the service answers

@@ -42,3 +42,23 @@ def test_cad120_labels_makes_the_output_folder_and_keeps_its_json(tmp_path, data
                 "--models", "Chance", "--subjects", "Subject1", "--out", out)
     assert proc.returncode == 0, proc.stderr
     assert json.loads(out.read_text())["folds"] == ["Subject1"]
+
+
+def test_benchmark_times_loads_of_the_shipped_model_without_data(tmp_path):
+    """The load time quoted in anticipation.md had no command; it needs no shared data."""
+    proc = _run("anticipation_node.evaluation.benchmark", "--model-load", 2,
+                "--data-dir", tmp_path / "none")
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.startswith("shipped model default_model.npz (3.")
+    assert "2 loads: " in proc.stdout and "s median" in proc.stdout
+
+
+def test_benchmark_refuses_a_negative_count(tmp_path):
+    proc = _run("anticipation_node.evaluation.benchmark", "--model-load", -1)
+    assert proc.returncode == 2 and "expected a count >= 0" in proc.stderr
+
+
+def test_model_load_refuses_no_repeats():
+    from anticipation_node.evaluation.benchmark import model_load
+    with pytest.raises(ValueError, match="repeats: expected >= 1"):
+        model_load(0)

@@ -3,7 +3,9 @@
 The thesis took 11.2 s on 16 cores for 10 s of future (1.12x real time); the goal here is at
 most 1 s on 2 cores (10x real time). Two anticipators are timed on real data when it is present
 (UTKinect skeletons for the GP-LCRF hand model, CAD-120 boxes for the GP-LCRF label model) and
-the ratio ``horizon / wall time`` is printed. Learning is not timed.
+the ratio ``horizon / wall time`` is printed. Learning is not timed. ``--model-load N`` times
+instead N loads of the model shipped with the package (what the node does at start-up), and
+``--node-startup N`` N start-ups of the node itself.
 
 Run ``python -m anticipation_node.evaluation.benchmark --help``.
 """
@@ -26,6 +28,43 @@ def _time(fn, repeats):
         fn(k)
         times.append(time.perf_counter() - t0)
     return np.median(times), np.max(times)
+
+
+def model_load(repeats, path=None):
+    """Seconds to import the hand model's code and to load a saved model ``repeats`` times.
+
+    What ``anticipation_node`` does on its loading thread with ``model_path: default``.
+    Needs no shared data and no ROS.
+
+    Parameters
+    ----------
+    repeats : int
+        Loads timed (>= 1), one after the other in this process: the first reads the file
+        from disk (or the page cache), the others from the page cache.
+    path : path or None
+        The ``.npz`` written by ``HandTrajectoryAnticipator.save``; None: the shipped model.
+
+    Returns
+    -------
+    import_s : float
+        Seconds to import ``hand_anticipation`` (with its GPLVM, motion library and pose
+        code; about 0 if this process imported it before).
+    load_s : (repeats,) float
+        Seconds of each ``HandTrajectoryAnticipator.load``.
+    """
+    if repeats < 1:
+        raise ValueError(f"repeats: expected >= 1 loads, got {repeats}")
+    from ..default_model import default_model_path
+    path = default_model_path() if path is None else Path(path)
+    t0 = time.perf_counter()
+    from ..hand_anticipation import HandTrajectoryAnticipator
+    import_s = time.perf_counter() - t0
+    load_s = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        HandTrajectoryAnticipator.load(path)
+        load_s.append(time.perf_counter() - t0)
+    return import_s, np.asarray(load_s)
 
 
 def node_startup(data_dir, repeats, horizon_s=3.0):
@@ -113,7 +152,21 @@ def main(argv=None):
     ap.add_argument("--node-startup", type=int, default=0, metavar="N",
                     help="only time N start-ups of anticipation_node with the shipped model "
                          "(launch to first successful anticipate answer; needs ROS 2)")
+    ap.add_argument("--model-load", type=int, default=0, metavar="N",
+                    help="only time N loads of the model shipped with the package (the node's "
+                         "start-up work; needs no data) and print the seconds")
     args = ap.parse_args(argv)
+    if args.model_load < 0 or args.node_startup < 0:
+        ap.error("--model-load and --node-startup: expected a count >= 0")
+    if args.model_load:
+        from ..default_model import default_model_path
+        path = default_model_path()
+        import_s, load_s = model_load(args.model_load, path)
+        print(f"shipped model {path.name} ({path.stat().st_size / 1e6:.1f} MB), "
+              f"{len(load_s)} loads: {np.median(load_s):.3f} s median ({load_s.max():.3f} s max, "
+              f"first {load_s[0]:.3f} s); importing hand_anticipation before them took "
+              f"{import_s:.3f} s")
+        return
     labels = () if args.hand_only or args.node_startup else (CAD120_BOXES,)
     require_shared_data(ap, args.data_dir, UTKINECT_LABELS, *labels)
     if args.node_startup:
