@@ -6,9 +6,10 @@ Subscribes
     bag replay). Frames are kept per ``person_id`` (of the last ``MAX_PEOPLE`` people heard
     of, with a warning when one is forgotten); lost joints (NaN / zero confidence) are
     filled from the last frame or the frame is dropped, late frames, frames stamped before the
-    epoch (``sec < 0``) and frames that are no skeleton in metres are dropped, and a stamp more than ``history_s`` older than the newest
-    (a bag played again) starts that person's history anew (``skeleton_history.py``); a
-    warning at most every 5 s counts the dropped frames per person and reason.
+    epoch (``sec < 0``) and frames that are no skeleton in metres are dropped, and a stamp
+    more than ``history_s`` older than the newest (a bag played again) starts that person's
+    history anew (``skeleton_history.py``); a warning at most every 5 s counts the dropped
+    frames per person and reason.
     ``object_tracks`` (scene_interfaces/ObjectTrack, reliable, depth 10): recorded (the last
     ``max_objects`` objects heard of; the one heard of longest ago is forgotten, with a
     throttled warning) and listed in the futures; classes outside the CAD-120 vocabulary are
@@ -25,8 +26,8 @@ Services
     ``success=False`` and a message saying what was wrong.
 Parameters (``config/anticipation_node.yaml``)
     ``horizon_s``, ``top_k``, ``seed``, ``min_history_s``, ``rate_hz`` and ``max_objects`` take
-    effect when set at run time; ``model_path``, ``data_dir`` and ``history_s`` are read at start-up only (a
-    change is refused with that reason).
+    effect when set at run time; ``model_path``, ``data_dir`` and ``history_s`` are read at
+    start-up only (a change is refused with that reason).
 
 The model is the GP-LCRF hand model (``hand_anticipation.py``), read on a worker thread: by
 default (``model_path: default``) the one shipped with the package (``data/default_model.npz``,
