@@ -20,9 +20,83 @@ proximal operator of ``||.||_{1,1}`` is soft thresholding; that of
 projection onto the l1 ball of radius ``lambda`` (Moreau decomposition),
 computed by the sort-based projection of Duchi et al. (ICML 2008).
 Biases are not penalised.
+
+A fit that stops at ``max_iter`` before its relative step falls below ``tol``
+warns with :class:`ConvergenceWarning`, as scikit-learn's solvers do; inside a
+:func:`fit_tally` block the warnings are counted instead of shown, so that a
+program fitting hundreds of models can report them in one line.
 """
 
+import contextlib
+import contextvars
+import warnings
+from dataclasses import dataclass
+
 import numpy as np
+
+
+class ConvergenceWarning(UserWarning):
+    """A FISTA fit stopped at ``max_iter`` before its relative step fell below ``tol``.
+
+    Named after scikit-learn's ``sklearn.exceptions.ConvergenceWarning``
+    (scikit-learn is not a dependency of this package).
+    """
+
+
+@dataclass
+class FitTally:
+    """Fits counted by :func:`fit_tally`: ``fits`` in all, ``capped`` of them stopped at ``max_iter``."""
+
+    fits: int = 0
+    capped: int = 0
+
+    def summary(self):
+        """One line for a program's output."""
+        return (f'SVM fits: {self.capped} of {self.fits} stopped at max_iter short of tol '
+                f'(ConvergenceWarning)')
+
+
+# The tallies of the fit_tally blocks that enclose the running code.  A context variable
+# holding a tuple that each block rebinds and restores: no state outlives its block, and
+# each thread sees only its own blocks.
+_OPEN_TALLIES = contextvars.ContextVar('placing_node_svm_open_tallies', default=())
+
+
+@contextlib.contextmanager
+def fit_tally():
+    """Count the fits of a block, and those that stopped at the cap, instead of warning for each.
+
+    Every :class:`LinearSVM` and :class:`SharedSparsitySVM` fit inside the
+    block (an :class:`IndependentSVMs` fit is one per task) adds one to
+    ``fits``; one that stops at ``max_iter`` short of ``tol`` adds one to
+    ``capped`` and its :class:`ConvergenceWarning` is not shown.  Other
+    warnings are shown as usual.
+
+    Yields
+    ------
+    FitTally
+    """
+    tally = FitTally()
+    token = _OPEN_TALLIES.set(_OPEN_TALLIES.get() + (tally,))
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter('ignore', ConvergenceWarning)
+            yield tally
+    finally:
+        _OPEN_TALLIES.reset(token)
+
+
+def _report_fit(estimator):
+    """Count a finished fit in the open tallies; warn if FISTA stopped at ``max_iter`` short of ``tol``."""
+    capped = not estimator.solver_info_['converged']
+    for tally in _OPEN_TALLIES.get():
+        tally.fits += 1
+        tally.capped += capped
+    if capped:
+        # stacklevel 3: the line that called fit
+        warnings.warn(f'{type(estimator).__name__}: FISTA stopped at max_iter={estimator.max_iter} '
+                      f'iterations with a relative step of {estimator.solver_info_["step"]:.3g}, above '
+                      f'tol={estimator.tol:g}; raise max_iter (or tol)', ConvergenceWarning, stacklevel=3)
 
 
 def smoothed_hinge(margins, mu):
@@ -112,7 +186,8 @@ def fista_multitask(Xs, ys, weights, lambda_s, lambda_b, mu, max_iter, tol, shar
         at which the iterations stop
     shared : bool, if False B is fixed at 0 and lambda_s is used as a plain l1 weight
     info : dict or None, if given it receives ``converged`` (bool, the relative step fell
-        below ``tol``), ``L`` (the final backtracking constant) and ``residual``, the norm
+        below ``tol``), ``step`` (the relative step of the last iteration), ``L`` (the final
+        backtracking constant) and ``residual``, the norm
         of the proximal-gradient mapping ``(x - prox(x - grad f(x) / L)) L`` at the
         solution, which is zero exactly at a minimiser of the (smoothed) objective
         (Beck and Teboulle 2009, Sec. 2), and ``residual0``, the same at the start (x = 0)
@@ -121,6 +196,8 @@ def fista_multitask(Xs, ys, weights, lambda_s, lambda_b, mu, max_iter, tol, shar
     -------
     S, B : (r, p) float;  b : (r,) float;  n_iter : int;  objective : float
     """
+    if max_iter < 1:
+        raise ValueError(f'max_iter: expected an int >= 1, got {max_iter}')
     r, p = len(Xs), Xs[0].shape[1]
     # the loss Hessian of task i is [X_i 1]^T diag(w_i h'') [X_i 1] with h'' <= 1/mu, so
     # ||diag(sqrt(w_i)) [X_i 1]||_2^2 / mu bounds its Lipschitz constant (tighter than
@@ -164,7 +241,6 @@ def fista_multitask(Xs, ys, weights, lambda_s, lambda_b, mu, max_iter, tol, shar
     x = (np.zeros((r, p)), np.zeros((r, p)), np.zeros(r))
     z = x
     t = 1.0
-    n_iter = 0
     converged = False
     if info is not None:
         _, gS, gb = grad(*x)
@@ -190,12 +266,14 @@ def fista_multitask(Xs, ys, weights, lambda_s, lambda_b, mu, max_iter, tol, shar
         change = np.sqrt(sum(np.vdot(dd, dd) for dd in diff))
         size = np.sqrt(sum(np.vdot(a, a) for a in x_new))
         x, t = x_new, t_new
-        if change <= tol * max(1.0, size):
+        step = change / max(1.0, size)
+        if step <= tol:
             converged = True
             break
     value, gS, gb = grad(*x)
     if info is not None:
-        info.update(converged=converged, L=float(L), residual=mapping_norm(x, (gS, gb), L_max))
+        info.update(converged=converged, step=float(step), L=float(L),
+                    residual=mapping_norm(x, (gS, gb), L_max))
     return x[0], x[1], x[2], n_iter, value + penalty(x[0], x[1])
 
 
@@ -237,6 +315,7 @@ class LinearSVM:
             [Z], [y], [_costs(y, self.C, self.class_weight)], 0.0, 0.0, self.mu, self.max_iter,
             self.tol, shared=False, info=self.solver_info_)
         self.coef_, self.intercept_ = S[0], b[0]
+        _report_fit(self)
         return self
 
     def decision_function(self, X):
@@ -325,6 +404,7 @@ class SharedSparsitySVM:
         self.S_, self.B_, self.intercept_, self.n_iter_, self.objective_ = fista_multitask(
             Xs, ys, ws, self.lambda_s_, self.lambda_b_, self.mu, self.max_iter, self.tol, shared=True,
             info=self.solver_info_)
+        _report_fit(self)
         return self
 
     @property

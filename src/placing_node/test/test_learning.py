@@ -1,7 +1,11 @@
 """The inner NENO cross-validation that chooses the SVM cost C (no test split is read)."""
 
+import re
+import warnings
+
 import numpy as np
 
+from placing_node.evaluation import train_model
 from placing_node.evaluation.learning import (HYPER, TaskModels, choose_neno_C, fit_neno, inner_neno_C,
                                               neno_training_rows, training_tasks)
 
@@ -46,6 +50,21 @@ def test_inner_cross_validation_reads_training_splits_only():
     # no held-out task with a disjoint voter: the fixed C
     C3, inner3 = inner_neno_C(data, [4, 5], TaskModels(data, cols, 500))
     assert C3 == HYPER['C'] and all(np.isnan(v) for v in inner3.values())
+
+
+def test_a_program_counts_the_fits_stopped_at_max_iter_in_one_line(tmp_path, capsys):
+    path = tmp_path / 'ds.npz'
+    np.savez(path, **_data())
+    with warnings.catch_warnings(record=True) as shown:
+        warnings.simplefilter('always')
+        train_model.main(['--data', str(path), '--max-iter', '2', '--out', str(tmp_path / 'model.npz')])
+    assert not shown  # no ConvergenceWarning of its own per fit
+    lines = capsys.readouterr().out.strip().splitlines()
+    # the inner cross-validation's single SVMs (9 tasks x 4 costs) and the shared-sparsity fit
+    summary = re.fullmatch(r'SVM fits: (\d+) of 37 stopped at max_iter short of tol \(ConvergenceWarning\)',
+                           lines[-1])
+    assert summary and 1 <= int(summary.group(1)) <= 37
+    assert 'converged False' in lines[-2]  # what train_model printed before is kept
 
 
 def test_cached_independent_svms_equal_a_fresh_fit():

@@ -1,11 +1,14 @@
 """The three learners of Sec. 7.4.2-7.4.3 and the optimality conditions of their solver."""
 
+import warnings
+
 import numpy as np
 import pytest
 from scipy.optimize import minimize
 
-from placing_node.svm import (IndependentSVMs, LinearSVM, SharedSparsitySVM, fista_multitask,
-                              project_l1_columns, prox_l1_inf, smoothed_hinge, soft_threshold, vote)
+from placing_node.svm import (ConvergenceWarning, IndependentSVMs, LinearSVM, SharedSparsitySVM,
+                              fista_multitask, fit_tally, project_l1_columns, prox_l1_inf,
+                              smoothed_hinge, soft_threshold, vote)
 
 
 def _tasks(seed=0, r=3, n=60, p=6):
@@ -158,9 +161,48 @@ def test_bad_hyperparameters_and_tasks_raise():
         LinearSVM(class_weight='auto').fit(X, y)
     with pytest.raises(ValueError, match='lambda'):
         SharedSparsitySVM(lambda_s=-1.0).fit(X, y, np.repeat([0, 1], 30))
+    with pytest.raises(ValueError, match='max_iter: expected an int >= 1, got 0'):
+        LinearSVM(max_iter=0).fit(X, y)
     with pytest.raises(ValueError, match='tasks'):
         SharedSparsitySVM().fit(X, y, np.zeros(5))
     one_class = y.copy()
     one_class[:30] = 1.0
     with pytest.raises(ValueError, match='one class'):
         IndependentSVMs().fit(X, one_class, np.repeat([0, 1], 30))
+
+
+@pytest.mark.parametrize('make, tasks', [(lambda **kw: LinearSVM(**kw), False),
+                                         (lambda **kw: SharedSparsitySVM(**kw), True)])
+def test_a_fit_stopped_at_max_iter_warns_once_and_a_converged_one_does_not(make, tasks):
+    Xs, ys = _tasks(r=2, n=30)
+    X, y = np.concatenate(Xs), np.concatenate(ys)
+    args = (X, y, np.repeat([0, 1], 30)) if tasks else (X, y)
+    with pytest.warns(ConvergenceWarning) as caught:
+        capped = make(max_iter=2).fit(*args)
+    assert len(caught) == 1 and not capped.solver_info_['converged'] and capped.n_iter_ == 2
+    message = str(caught[0].message)
+    name = 'SharedSparsitySVM' if tasks else 'LinearSVM'
+    step = capped.solver_info_['step']
+    assert message.startswith(f'{name}: FISTA stopped at max_iter=2 iterations with a relative step '
+                              f'of {step:.3g}, above tol=1e-06')
+    assert step > 1e-6 and caught[0].filename == __file__
+    with warnings.catch_warnings():
+        warnings.simplefilter('error', ConvergenceWarning)
+        done = make(C=1.0, max_iter=20000, tol=1e-4).fit(*args)
+    assert done.solver_info_['converged'] and done.solver_info_['step'] <= 1e-4 and done.n_iter_ < 20000
+
+
+def test_fit_tally_counts_fits_and_capped_ones_without_showing_their_warnings():
+    Xs, ys = _tasks(r=2, n=30)
+    X, y, tasks = np.concatenate(Xs), np.concatenate(ys), np.repeat([0, 1], 30)
+    with warnings.catch_warnings(record=True) as shown:
+        warnings.simplefilter('always')
+        with fit_tally() as outer:
+            IndependentSVMs(C=1.0, max_iter=2).fit(X, y, tasks)  # two fits, one per task, both capped
+            with fit_tally() as inner:
+                LinearSVM(C=1.0, max_iter=20000, tol=1e-4).fit(X, y)
+            warnings.warn('not a convergence warning', UserWarning)
+        LinearSVM(max_iter=2).fit(X, y)                       # after the block: shown again
+    assert (outer.fits, outer.capped, inner.fits, inner.capped) == (3, 2, 1, 0)
+    assert outer.summary() == 'SVM fits: 2 of 3 stopped at max_iter short of tol (ConvergenceWarning)'
+    assert [w.category for w in shown] == [UserWarning, ConvergenceWarning]

@@ -14,9 +14,9 @@ from placing_node.candidates import CandidateSettings
 from placing_node.dataset import DatasetSettings, build_dataset
 
 
-# The start-up checks of the programs are perception_node's; it is imported when a program
-# runs, not with the module, so that placing_node's modules import with this package alone
-# (test_ros_free).
+# The start-up checks of the programs are perception_node's (perception_node.evaluation.cli);
+# every program imports it when it runs (in these checks and at the top of its main), not with
+# the module, so that placing_node's modules import with this package alone (test_ros_free).
 
 def require_dataset(parser, path, recipe='--seed 0'):
     """Return the data set ``path`` (``--data``), or end with ``parser.error`` (exit 2) naming
@@ -33,13 +33,8 @@ def require_model(parser, path):
                          f'placing_node.evaluation.train_model --out {path}')
 
 
-def prepare_output(parser, option, path):
-    """Make the folder of the output ``path`` before the work, or ``parser.error`` (exit 2)."""
-    from perception_node.evaluation.cli import prepare_output as prepare
-    return prepare(parser, option, path)
-
-
 def main(argv=None):
+    from perception_node.evaluation.cli import prepare_output  # at run time: see above
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument('--seed', type=int, default=0)
     parser.add_argument('--quick', action='store_true', help='100 placements per pair and split')

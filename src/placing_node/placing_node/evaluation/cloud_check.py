@@ -39,7 +39,7 @@ from placing_node import catalog
 from placing_node.candidates import sample_candidates
 from placing_node.cloud_models import CloudModelSettings, CloudStabilityChecker
 from placing_node.dataset import perceive
-from placing_node.evaluation.build_dataset import prepare_output, require_model
+from placing_node.evaluation.build_dataset import require_model
 from placing_node.evaluation.robot import TABLE_7_3_TASKS
 from placing_node.labeller import LabelSettings, StabilityLabeller
 from placing_node.preferences import preferred
@@ -132,6 +132,7 @@ VARIANTS = {
 
 
 def main(argv=None):
+    from perception_node.evaluation.cli import prepare_output  # at run time: see build_dataset
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument('--seed', type=int, default=0)
     parser.add_argument('--per-pair', type=int, default=100, help='placements per pair (0: only the timed requests)')

@@ -17,6 +17,7 @@ from placing_node.dataset import load_dataset, perceive  # noqa: E402
 from placing_node.evaluation.build_dataset import require_dataset  # noqa: E402
 from placing_node.evaluation.robot import train_model  # noqa: E402
 from placing_node.ranking import RankSettings, rank_placements  # noqa: E402
+from placing_node.svm import fit_tally  # noqa: E402
 
 
 def _scatter(ax, pts, color, size=1.0):
@@ -81,7 +82,9 @@ def main(argv=None):
     rng = np.random.default_rng(args.seed)
     clouds_figure(rng, os.path.join(args.outdir, 'placing_clouds.png'))
     if not args.quick:
-        ranked_figure(load_dataset(args.data), rng, os.path.join(args.outdir, 'placing_ranked.png'))
+        with fit_tally() as fits:  # one line for the fits that stop at max_iter, not a warning each
+            ranked_figure(load_dataset(args.data), rng, os.path.join(args.outdir, 'placing_ranked.png'))
+        print(fits.summary())
 
 
 if __name__ == '__main__':

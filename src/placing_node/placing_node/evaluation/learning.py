@@ -27,10 +27,10 @@ import numpy as np
 from placing_node import catalog
 from placing_node.baselines import chance_scores, flat_upright_scores, lowest_point_scores
 from placing_node.dataset import load_dataset
-from placing_node.evaluation.build_dataset import prepare_output, require_dataset
+from placing_node.evaluation.build_dataset import require_dataset
 from placing_node.features import GROUPS
 from placing_node.metrics import auc, evaluate
-from placing_node.svm import IndependentSVMs, LinearSVM, SharedSparsitySVM, vote
+from placing_node.svm import IndependentSVMs, LinearSVM, SharedSparsitySVM, fit_tally, vote
 
 #: ``lambda_s`` / ``lambda_b`` (the ||S||_1,1 and ||B||_1,inf weights of Eq. 7.3) were chosen on
 #: the DEVELOPMENT data set (``build_dataset --seed 1 --per-split 300``, never the seed-0 or seed-2
@@ -273,6 +273,7 @@ def markdown_tables(results, data):
 
 
 def main(argv=None):
+    from perception_node.evaluation.cli import prepare_output  # at run time: see build_dataset
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument('--data', default='out/placing/dataset.npz', help='data set from build_dataset')
     parser.add_argument('--seed', type=int, default=0, help='seed of tie-breaking and chance rankings')
@@ -286,13 +287,15 @@ def main(argv=None):
     prepare_output(parser, '--markdown', args.markdown)
     data = load_dataset(args.data)
     pairs = [0, 4, 8, 16, 18, 23] if args.quick else None
-    results, chosen = run(data, args.seed, pairs=pairs, max_iter=500 if args.quick else args.max_iter,
-                          ablation=not args.quick)
+    with fit_tally() as fits:  # one line for the fits that stop at max_iter, not a warning each
+        results, chosen = run(data, args.seed, pairs=pairs, max_iter=500 if args.quick else args.max_iter,
+                              ablation=not args.quick)
     with open(args.out, 'w') as f:
         json.dump({'hyperparameters': HYPER, 'seed': args.seed, 'results': results, 'neno_C': chosen},
                   f, indent=1)
     tables = markdown_tables(results, data)
     print(tables)
+    print(fits.summary())
     if args.markdown:
         with open(args.markdown, 'w') as f:
             f.write(tables)

@@ -37,12 +37,12 @@ import numpy as np
 
 from placing_node import catalog
 from placing_node.dataset import load_dataset
-from placing_node.evaluation.build_dataset import prepare_output, require_dataset
+from placing_node.evaluation.build_dataset import require_dataset
 from placing_node.evaluation.learning import TaskModels, _disjoint, fit_neno, neno_training_rows, training_tasks
 from placing_node.features import CAGING, GROUPS
 from placing_node.metrics import auc, evaluate
 from placing_node.preferences import _rule
-from placing_node.svm import LinearSVM, vote
+from placing_node.svm import LinearSVM, fit_tally, vote
 
 OPTIONS = [('indep', {}, False), ('joint', {}, False), ('shared', {}, False),
            ('indep', {'C': 0.001}, False), ('indep', {'C': 0.1}, False), ('indep', {'C': 1.0}, False),
@@ -245,6 +245,7 @@ def options(data, option_list=OPTIONS, max_iter=3000, log=print):
 
 
 def main(argv=None):
+    from perception_node.evaluation.cli import prepare_output  # at run time: see build_dataset
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument('--data', required=True, help='a DEVELOPMENT data set from build_dataset')
     parser.add_argument('--seed', type=int, default=0, help='unused: tie-breaking uses seed 0')
@@ -263,7 +264,14 @@ def main(argv=None):
     args = parser.parse_args(argv)
     require_dataset(parser, args.data, recipe='--seed 1 --per-split 300')
     prepare_output(parser, '--out', args.out)
-    data = load_dataset(args.data)
+    with fit_tally() as fits:  # one line for the fits that stop at max_iter, not a warning each
+        diagnose(load_dataset(args.data), args)
+    print(fits.summary())
+
+
+def diagnose(data, args):
+    """The diagnosis ``args`` (of :func:`main`) ask for, on the development data set ``data``;
+    prints its rows and writes ``args.out``."""
     if args.regimes:
         out = {}
         for C in (0.01, 0.1):

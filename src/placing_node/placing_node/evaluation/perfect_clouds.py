@@ -27,7 +27,7 @@ import time
 import numpy as np
 
 from placing_node.dataset import load_dataset, perceive_all
-from placing_node.evaluation.build_dataset import prepare_output, require_dataset
+from placing_node.evaluation.build_dataset import require_dataset
 from placing_node.features import FeatureSettings, placement_features
 from placing_node.views import ViewSettings
 
@@ -80,6 +80,7 @@ def refeaturised(data, clouds, settings=FeatureSettings()):
 
 
 def main(argv=None):
+    from perception_node.evaluation.cli import prepare_output  # at run time: see build_dataset
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument('--data', required=True, help='a DEVELOPMENT data set from build_dataset')
     parser.add_argument('--seed', type=int, default=1, help='seeds the view azimuths')

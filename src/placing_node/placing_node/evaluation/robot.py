@@ -42,10 +42,11 @@ from placing_node.cloud_models import first_stable
 from placing_node.dataset import perceive
 from placing_node.evaluation.learning import HYPER, TaskModels, choose_neno_C, fit_neno, make_learner
 from placing_node.dataset import load_dataset
-from placing_node.evaluation.build_dataset import prepare_output, require_dataset, require_model
+from placing_node.evaluation.build_dataset import require_dataset, require_model
 from placing_node.labeller import LabelSettings, StabilityLabeller
 from placing_node.preferences import preferred
 from placing_node.ranking import PlacementModel, RankSettings, rank_placements
+from placing_node.svm import fit_tally
 from placing_node.world import PhysicsWorld
 
 
@@ -172,6 +173,7 @@ def run_pair(name, model, trials, rng, n_candidates=300, max_checks=None, log=pr
 
 
 def main(argv=None):
+    from perception_node.evaluation.cli import prepare_output  # at run time: see build_dataset
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument('--data', default='out/placing/dataset.npz')
     parser.add_argument('--seed', type=int, default=0)
@@ -215,13 +217,14 @@ def main(argv=None):
         pairs = names if args.all_pairs else list(TABLE_7_3_TASKS)
     t0 = time.time()
     rows = []
-    for name in pairs:
-        if args.model:
-            model = saved_model(saved, name, args.use)
-        else:
-            model = train_model(data, names.index(name), args.scenario, max_iter, models)
-        rows.append(run_pair(name, model, trials, rng, max_checks=args.max_checks,
-                             reject_colliding=args.reject_colliding))
+    with fit_tally() as fits:  # one line for the fits that stop at max_iter, not a warning each
+        for name in pairs:
+            if args.model:
+                model = saved_model(saved, name, args.use)
+            else:
+                model = train_model(data, names.index(name), args.scenario, max_iter, models)
+            rows.append(run_pair(name, model, trials, rng, max_checks=args.max_checks,
+                                 reject_colliding=args.reject_colliding))
     with open(args.out, 'w') as f:
         json.dump({'hyperparameters': HYPER, 'seed': args.seed, 'trials': trials,
                    'scenario': f'{args.model} ({args.use})' if args.model else args.scenario,
@@ -236,6 +239,8 @@ def main(argv=None):
     print(f"| average | {m['Ps_without']:.0f} | {m['Pp_without']:.0f} | {m['R0_with']:.1f} | "
           f"{m['Ps_with']:.0f} | {m['Pp_with']:.0f} | {sum(r['no_pass_with'] for r in rows)} |")
     print(f'({len(rows)} pairs x {trials} trials in {time.time() - t0:.0f} s)')
+    if fits.fits:
+        print(fits.summary())
 
 
 if __name__ == '__main__':

@@ -18,7 +18,7 @@ import json
 import numpy as np
 
 from placing_node.dataset import load_dataset
-from placing_node.evaluation.build_dataset import prepare_output, require_dataset, require_model
+from placing_node.evaluation.build_dataset import require_dataset, require_model
 from placing_node.metrics import evaluate
 from placing_node.ranking import PlacementModel, shipped_model_path
 
@@ -44,6 +44,7 @@ def score_pairs(data, model, seed):
 
 
 def main(argv=None):
+    from perception_node.evaluation.cli import prepare_output  # at run time: see build_dataset
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument('--data', default='out/placing/ds900.npz')
     parser.add_argument('--model', default=shipped_model_path(), help='default: the shipped model')

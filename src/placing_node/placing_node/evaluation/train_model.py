@@ -12,12 +12,14 @@ import argparse
 import numpy as np
 
 from placing_node.dataset import load_dataset
-from placing_node.evaluation.build_dataset import prepare_output, require_dataset
+from placing_node.evaluation.build_dataset import require_dataset
 from placing_node.evaluation.learning import TaskModels, inner_neno_C, make_learner, training_tasks
 from placing_node.ranking import PlacementModel
+from placing_node.svm import fit_tally
 
 
 def main(argv=None):
+    from perception_node.evaluation.cli import prepare_output  # at run time: see build_dataset
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument('--data', default='out/placing/dataset.npz')
     parser.add_argument('--seed', type=int, default=0, help='unused: the solver is deterministic')
@@ -32,11 +34,12 @@ def main(argv=None):
     train = data['split'] == 0
     X, y, tasks = data['X'][train], data['y'][train], data['pair'][train]
     good = training_tasks(data)
-    C, inner = inner_neno_C(data, good, TaskModels(data, np.arange(X.shape[1]), max_iter))
+    with fit_tally() as fits:  # one line for the fits that stop at max_iter, not a warning each
+        C, inner = inner_neno_C(data, good, TaskModels(data, np.arange(X.shape[1]), max_iter))
+        m = np.isin(tasks, good)
+        est = make_learner('shared', max_iter, C=C).fit(X[m], y[m], tasks[m])
     print('inner NENO cross-validation, mean AUC by C: '
           + ', '.join(f'{c:g}: {a:.3f}' for c, a in inner.items()) + f' -> C = {C:g}')
-    m = np.isin(tasks, good)
-    est = make_learner('shared', max_iter, C=C).fit(X[m], y[m], tasks[m])
     names = [str(data['pair_names'][t]) for t in est.tasks_]
     model = PlacementModel.from_estimator(est, tasks=names)
     model.save(args.out)
@@ -44,6 +47,7 @@ def main(argv=None):
     print(f'{len(names)} task models ({m.sum()} placements, {est.n_iter_} FISTA iterations, converged '
           f'{info["converged"]}, relative proximal-gradient residual {info["residual"] / info["residual0"]:.2g}) '
           f'-> {args.out}')
+    print(fits.summary())
 
 
 if __name__ == '__main__':
