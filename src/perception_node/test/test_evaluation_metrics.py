@@ -2,7 +2,8 @@ import numpy as np
 import pytest
 
 from perception_node.evaluation.baselines import dbscan_segmentation
-from perception_node.evaluation.metrics import SegmentationScores, add, rates, score
+from perception_node.evaluation.metrics import (SegmentationScores, add, part_recall, rates,
+                                                score)
 
 
 def test_perfect_segmentation_is_all_correct():
@@ -58,6 +59,20 @@ def test_score_rejects_bad_input():
         score(np.zeros(3, int), np.zeros(3, int), tolerance=0.4)
     with pytest.raises(ValueError, match='purity'):
         score(np.zeros(3, int), np.zeros(3, int), purity=0.0)
+
+
+def test_part_recall_counts_each_part_s_own_segments_by_hand():
+    # part 0 (400 points): two pure halves, 50 points unlabelled; part 1 (300): only inside a
+    # segment that is half part 2, so lost; part 2 (300): that segment is not its either
+    parts = np.repeat([0, 1, 2], [400, 300, 300])
+    labels = np.concatenate([np.repeat([0, 1], [200, 150]), np.full(50, -1), np.full(600, 2)])
+    got = part_recall(labels, parts)
+    assert got == {0: (400, 2, 350 / 400), 1: (300, 0, 0.0), 2: (300, 0, 0.0)}
+    assert part_recall(labels, parts, purity=0.5)[1] == (300, 1, 1.0)
+    with pytest.raises(ValueError, match='labels, parts'):
+        part_recall(labels[:-1], parts)
+    with pytest.raises(ValueError, match='purity'):
+        part_recall(labels, parts, purity=1.5)
 
 
 def test_dbscan_baseline_separates_distant_clusters():

@@ -94,3 +94,34 @@ def room_frames(room_types, seeds, views_per_room=None, noise_seed=0, min_nan=0.
                     kept += 1
                     yield LabelledFrame(scene.scene_id, v, frame.points_world, frame.rgb, part,
                                         truth.labels.astype(np.int64), pose[:3, 3].copy())
+
+
+def tabletop_frame(noise_seed=0):
+    """The tabletop demo room from its default view, as sim_bridge starts with it.
+
+    Parameters
+    ----------
+    noise_seed : int
+        Seed of the Kinect's depth noise.
+
+    Returns
+    -------
+    frame : LabelledFrame
+        Its ``part`` is the instance of each pixel (each body of the demo room is one part).
+    names : tuple of str
+        Instance names by part id (``'mug_0'``, ``'tableTop_0'``, ...).
+    """
+    from sim_bridge.simulator import Simulator
+    from sim_bridge.world import NO_INSTANCE
+
+    sim = Simulator(noise=True, seed=noise_seed, textures=False)
+    try:
+        capture = sim.capture()
+    finally:
+        sim.close()
+    frame, truth = capture.frame, capture.truth
+    part = np.where(frame.valid & (truth.instances != NO_INSTANCE), truth.instances, -1)
+    eye = sim.camera_pose[:3, 3].copy()
+    return (LabelledFrame(capture.scene_id, 0, frame.points_world, frame.rgb,
+                          part.astype(np.int64), truth.labels.astype(np.int64), eye),
+            capture.instance_names)

@@ -75,6 +75,17 @@ def rates(s: SegmentationScores) -> dict:
             'segments': s.segments, 'parts': s.parts}
 
 
+def _checked(labels, parts, purity):
+    """Labels and parts flattened, after checking their shapes agree and purity is in (0, 1]."""
+    labels = np.asarray(labels).ravel()
+    parts = np.asarray(parts).ravel()
+    if labels.shape != parts.shape:
+        raise ValueError(f'labels, parts: expected equal shapes, got {labels.shape}, {parts.shape}')
+    if not 0.0 < purity <= 1.0:
+        raise ValueError(f'purity: expected (0, 1], got {purity!r}')
+    return labels, parts
+
+
 def score(labels, parts, tolerance=0.8, purity=0.9, min_part_points=200) -> SegmentationScores:
     """Score a segmentation of one frame.
 
@@ -95,14 +106,9 @@ def score(labels, parts, tolerance=0.8, purity=0.9, min_part_points=200) -> Segm
     -------
     SegmentationScores
     """
-    labels = np.asarray(labels).ravel()
-    parts = np.asarray(parts).ravel()
-    if labels.shape != parts.shape:
-        raise ValueError(f'labels, parts: expected equal shapes, got {labels.shape}, {parts.shape}')
     if not 0.5 < tolerance <= 1.0:
         raise ValueError(f'tolerance: expected (0.5, 1], got {tolerance!r}')
-    if not 0.0 < purity <= 1.0:
-        raise ValueError(f'purity: expected (0, 1], got {purity!r}')
+    labels, parts = _checked(labels, parts, purity)
     gt = parts >= 0
     _, part_id = np.unique(parts[gt], return_inverse=True)
     seg_all = labels[gt]
@@ -147,3 +153,32 @@ def score(labels, parts, tolerance=0.8, purity=0.9, min_part_points=200) -> Segm
         under=int(np.sum(pc == 3)), missed=int(np.sum(pc == 0)), segments=n_segs, pure=pure,
         noise=int(np.sum(~seg_used)), labelled_points=int(has_seg.sum()),
         valid_points=int(gt.sum()), pure_points=pure_points)
+
+
+def part_recall(labels, parts, purity=0.9) -> dict:
+    """How much of each ground-truth part its own segments find.
+
+    Parameters
+    ----------
+    labels : (...) int
+        Segment per point, -1 for none.
+    parts : (...) int, same shape
+        Ground-truth part per point, -1 where there is none.
+    purity : float
+        Fraction of one part that makes a segment that part's.
+
+    Returns
+    -------
+    dict of part id -> (points, segments, covered)
+        Its visible points, the segments at least ``purity`` this part, and the fraction of
+        its points that lie in them (0 when no segment is this part's: the part is lost).
+    """
+    labels, parts = _checked(labels, parts, purity)
+    out = {}
+    seg_size = np.bincount(labels[labels >= 0])
+    for part in np.unique(parts[parts >= 0]):
+        mine = parts == part
+        ids, counts = np.unique(labels[mine & (labels >= 0)], return_counts=True)
+        own = counts >= purity * seg_size[ids]
+        out[int(part)] = (int(mine.sum()), int(own.sum()), float(counts[own].sum() / mine.sum()))
+    return out

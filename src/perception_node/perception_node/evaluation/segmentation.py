@@ -7,13 +7,15 @@ DBSCAN; the foundation's RANSAC plane removal + DBSCAN) are scored with
 et al.'s correct / over- / under-segmentation / missed rates (T = 0.8).
 
 Protocol: parameters were chosen on the *development* rooms (layout seeds
-100 and up, ``--dev``); the reported numbers come from the *test* rooms
-(seeds 0 and up), which were not looked at while choosing them.
+100 and up, ``--dev``) and the tabletop demo room (``--tabletop``: which of
+its three objects the region growing finds); the reported numbers come from
+the *test* rooms (seeds 0 and up), which were not looked at while choosing them.
 
 Usage::
 
     python -m perception_node.evaluation.segmentation [--rooms 3] [--views 4] [--seed 0]
-        [--dev] [--quick] [--json out.json] [--figure docs/figures/perception_room_segments.png]
+        [--dev | --tabletop] [--param NAME=VALUE ...] [--quick] [--json out.json]
+        [--figure docs/figures/perception_room_segments.png]
 """
 from __future__ import annotations
 
@@ -28,8 +30,8 @@ from ..pipeline import PerceptionParams, segment_scene
 from ..plane_clustering import PlaneClusteringParams, segment_planes_and_clusters
 from .baselines import dbscan_segmentation
 from .cli import prepare_output
-from .frames import room_frames
-from .metrics import SegmentationScores, add, rates, score
+from .frames import room_frames, tabletop_frame
+from .metrics import SegmentationScores, add, part_recall, rates, score
 
 DEV_SEED_OFFSET = 100
 METHODS = ('region_growing', 'dbscan', 'plane_removal_dbscan')
@@ -114,6 +116,28 @@ def _table(totals, stream):
               f'{r["coverage"]:8.3f}', file=stream)
 
 
+def tabletop_parts(params, noise_seed=0, stream=None):
+    """Print and return, per part of the tabletop demo room, what the region growing finds.
+
+    Returns
+    -------
+    dict of instance name -> {'points', 'segments', 'covered'}: its visible points, the
+    segments at least 90 % of it, and the fraction of it they cover (0: the part is lost)
+    """
+    stream = sys.stdout if stream is None else stream
+    frame, names = tabletop_frame(noise_seed)
+    labels = segment_scene(frame.points, frame.rgb, frame.eye, params).labels
+    recall = part_recall(labels, frame.part)
+    print(f'tabletop demo room, default view, Kinect noise seed {noise_seed}: '
+          f'{labels.max() + 1} segments', file=stream)
+    print(f'{"part":12s} {"points":>7s} {"segments":>8s} {"covered":>8s}', file=stream)
+    out = {}
+    for part, (points, segments, covered) in recall.items():
+        print(f'{names[part]:12s} {points:7d} {segments:8d} {covered:8.3f}', file=stream)
+        out[names[part]] = dict(points=points, segments=segments, covered=covered)
+    return out
+
+
 def _overrides(items, parser):
     """``['absorb_rounds=2', ...]`` -> PerceptionParams keyword arguments, typed like the defaults."""
     defaults = PerceptionParams().as_dict()
@@ -136,8 +160,12 @@ def main(argv=None):
     parser.add_argument('--rooms', type=int, default=3, help='rooms per room type (default 3)')
     parser.add_argument('--views', type=int, default=4, help='views per room (default 4)')
     parser.add_argument('--seed', type=int, default=0, help='Kinect noise seed (default 0)')
-    parser.add_argument('--dev', action='store_true',
-                        help=f'development rooms (layout seeds {DEV_SEED_OFFSET}+) instead of test')
+    which = parser.add_mutually_exclusive_group()
+    which.add_argument('--dev', action='store_true',
+                       help=f'development rooms (layout seeds {DEV_SEED_OFFSET}+) instead of test')
+    which.add_argument('--tabletop', action='store_true',
+                       help='instead of rooms, which parts (the mug, ...) of the tabletop demo '
+                            'room the region growing finds (a development check, as --dev)')
     parser.add_argument('--quick', action='store_true', help='1 room per type, 2 views')
     parser.add_argument('--param', action='append', default=[], metavar='NAME=VALUE',
                         help='override a PerceptionParams field of the region growing, e.g. '
@@ -148,15 +176,26 @@ def main(argv=None):
     args = parser.parse_args(argv)
     if args.rooms < 1 or args.views < 1:
         parser.error('--rooms and --views must be >= 1')
+    if args.tabletop and args.figure:
+        parser.error('--figure: the figure is of a room; not with --tabletop')
     prepare_output(parser, '--json', args.json)
     prepare_output(parser, '--figure', args.figure)
+    params = PerceptionParams(**_overrides(args.param, parser))
+    command = 'python -m perception_node.evaluation.segmentation ' + ' '.join(
+        argv if argv is not None else sys.argv[1:])
+    if args.tabletop:
+        parts = tabletop_parts(params, args.seed)
+        if args.json:
+            with open(args.json, 'w') as fh:
+                json.dump({'noise_seed': args.seed, 'params': params.as_dict(),
+                           'parts': parts, 'command': command}, fh, indent=2)
+        return 0
     rooms, views = (1, 2) if args.quick else (args.rooms, args.views)
     from sim_bridge.scene_format import ROOM_TYPES
     offset = DEV_SEED_OFFSET if args.dev else 0
     seeds = list(range(offset, offset + rooms))
     t0 = time.perf_counter()
     frames = list(room_frames(ROOM_TYPES, seeds, views_per_room=views, noise_seed=args.seed))
-    params = PerceptionParams(**_overrides(args.param, parser))
     totals, by_type, shown = evaluate(frames, params, room_types=ROOM_TYPES)
     print(f'{len(frames)} frames: {rooms} {"development" if args.dev else "test"} room(s) of each '
           f'of {", ".join(ROOM_TYPES)} (layout seeds {seeds[0]}-{seeds[-1]}), {views} views each; '
@@ -173,8 +212,7 @@ def main(argv=None):
                'params': params.as_dict(),
                'totals': {m: rates(t) for m, t in totals.items()},
                'by_type': {rt: {m: rates(t) for m, t in d.items()} for rt, d in by_type.items()},
-               'command': 'python -m perception_node.evaluation.segmentation '
-                          + ' '.join(argv if argv is not None else sys.argv[1:])}
+               'command': command}
         with open(args.json, 'w') as fh:
             json.dump(out, fh, indent=2)
     return 0
