@@ -16,6 +16,7 @@ def _data(seed=0):
     return X, y, np.repeat([0, 1], 100)
 
 
+@pytest.mark.filterwarnings('ignore::placing_node.svm.ConvergenceWarning')  # 300 iterations on purpose: any fit converts
 @pytest.mark.parametrize('kind', ['linear', 'indep', 'shared'])
 def test_model_conversion_reproduces_the_estimator(kind, tmp_path):
     X, y, tasks = _data()
@@ -129,6 +130,7 @@ def test_the_shipped_model_loads_and_has_one_task_per_pair():
     assert np.all(np.isfinite(model.score(np.zeros((2, 145)))))
 
 
+@pytest.mark.filterwarnings('ignore::placing_node.svm.ConvergenceWarning')  # 300 iterations on purpose: any fit converts
 def test_task_model_scores_as_its_own_row_of_the_vote():
     X, y, tasks = _data()
     est = SharedSparsitySVM(C=0.1, max_iter=300).fit(X, y, tasks)
