@@ -62,8 +62,9 @@ _PARAMETERS = {
                                  'features).'),
     'max_points': (2_000_000, 'Largest cloud accepted, points; larger clouds are refused '
                               '(bounded memory).'),
-    'sensor_position': ([0.0, 0.0, 1.6], 'Sensor position [x, y, z] in the cloud frame, metres, '
-                                         'used until camera/pose gives one.'),
+    'sensor_position': ([0.0, 0.0, 1.6], 'Sensor position [x, y, z] in the cloud frame, metres '
+                                         f'(finite, within {MAX_COORDINATE_M:.0f} m), used until '
+                                         'camera/pose gives one.'),
     'marker_stride': (8, 'Draw every n-th point of each segment in segment_markers (>= 1).'),
     'voxel_size': (0.02, 'plane_clustering: voxel edge of the downsampled cloud, metres '
                           '(finite, > 0).'),
@@ -120,8 +121,10 @@ def _config_from(values: dict) -> PerceptionConfig:
     if values['max_points'] <= 0:
         raise ValueError(f"max_points: expected > 0, got {values['max_points']}")
     position = tuple(float(v) for v in values['sensor_position'])
-    if len(position) != 3 or not np.all(np.isfinite(position)):
-        raise ValueError(f'sensor_position: expected [x, y, z] finite metres, got {position}')
+    # bounded as camera/pose is: 1e30 m was accepted as a viewpoint
+    if len(position) != 3 or not np.all(np.abs(position) <= MAX_COORDINATE_M):
+        raise ValueError(f'sensor_position: expected [x, y, z] finite metres within '
+                         f'{MAX_COORDINATE_M:.0f} m, got {position}')
     if values['marker_stride'] < 1:
         raise ValueError(f"marker_stride: expected >= 1, got {values['marker_stride']}")
     plane_names = {f.name for f in fields(PlaneClusteringParams)}

@@ -31,6 +31,8 @@ def test_every_pipeline_parameter_is_declared_with_a_description():
     ({'method': 'magic'}, 'method'),
     ({'max_points': 0}, 'max_points'),
     ({'sensor_position': [0.0, 1.0]}, 'sensor_position'),
+    ({'sensor_position': [0.0, float('nan'), 1.0]}, 'sensor_position: expected'),
+    ({'sensor_position': [1e30, 0.0, 1.0]}, 'sensor_position: expected .* within 10000 m'),
     ({'marker_stride': 0}, 'marker_stride'),
     ({'region_growing.angle_threshold_deg': 95.0}, 'angle_threshold_deg'),
     ({'region_growing.feature_stride': 0}, 'feature_stride'),
