@@ -10,16 +10,34 @@
 import numpy as np
 from scipy.spatial import cKDTree
 
-from placing_node.clouds import check_cloud
+from placing_node.clouds import check_cloud, check_poses
 
 
 def chance_scores(n, rng):
-    """Random scores (n,)."""
+    """Random scores (n,) in [0, 1) drawn from ``rng`` (numpy.random.Generator), n >= 0."""
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 0:
+        raise ValueError(f'n: expected an int >= 0 candidates, got {n!r}')
     return rng.random(n)
 
 
 def flat_points(area_points, radius=0.02, max_tilt_deg=10.0, max_rms=0.003):
-    """Mask (n_a,) of area points on flat horizontal patches (local plane fit within ``radius`` m)."""
+    """Mask of the area points on flat horizontal patches.
+
+    A point is flat when the plane fitted to its neighbours within ``radius``
+    (at least 5 of them) tilts by at most ``max_tilt_deg`` from horizontal
+    and its points lie within ``max_rms`` of it (root mean square).
+
+    Parameters
+    ----------
+    area_points : (n_a, 3) float, metres, z up
+    radius : float, metres
+    max_tilt_deg : float, degrees
+    max_rms : float, metres
+
+    Returns
+    -------
+    (n_a,) bool
+    """
     area_points = check_cloud(area_points, 'area_points')
     tree = cKDTree(area_points)
     flat = np.zeros(len(area_points), bool)
@@ -41,10 +59,21 @@ def flat_upright_scores(object_points, area_points, rotations, translations, up=
     object_points : (n_o, 3) float, metres, object frame
     area_points : (n_a, 3) float, metres
     rotations : (n, 3, 3);  translations : (n, 3) metres
-    up : (3,) the object's pre-defined upright axis, object frame
+    up : (3,) float, unit vector, the object's pre-defined upright axis, object frame
+    max_tilt_deg : float, degrees, largest tilt of ``up`` from vertical counted as upright
+    support_band : float, metres, depth below the object's lowest point searched for support
+
+    Returns
+    -------
+    (n,) float, 1.0 or 0.0
     """
+    object_points = check_cloud(object_points, 'object_points')
+    rotations, translations = check_poses(rotations, translations)
+    up = np.asarray(up, dtype=float)
+    if up.shape != (3,) or not np.all(np.isfinite(up)) or abs(np.linalg.norm(up) - 1.0) > 1e-6:
+        raise ValueError(f'up: expected a (3,) unit vector, got {up!r}')
     flat = flat_points(area_points)
-    up_z = rotations[:, 2, :] @ np.asarray(up, dtype=float)
+    up_z = rotations[:, 2, :] @ up
     upright = up_z >= np.cos(np.deg2rad(max_tilt_deg))
     placed = np.einsum('nij,pj->npi', rotations, object_points) + translations[:, None, :]
     lo, hi = placed.min(axis=1), placed.max(axis=1)
@@ -58,6 +87,18 @@ def flat_upright_scores(object_points, area_points, rotations, translations, up=
 
 
 def lowest_point_scores(object_points, rotations, translations):
-    """Minus the height (m) of each placed object's lowest point."""
+    """Minus the height of each placed object's lowest point.
+
+    Parameters
+    ----------
+    object_points : (n_o, 3) float, metres, object frame
+    rotations : (n, 3, 3);  translations : (n, 3) metres
+
+    Returns
+    -------
+    (n,) float, metres (higher is better)
+    """
+    object_points = check_cloud(object_points, 'object_points')
+    rotations, translations = check_poses(rotations, translations)
     z = np.einsum('nj,pj->np', rotations[:, 2, :], object_points) + translations[:, 2:3]
     return -z.min(axis=1)

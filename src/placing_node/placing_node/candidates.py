@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from placing_node.clouds import PlacingInputError, check_cloud
+from placing_node.clouds import PlacingInputError, check_cloud, check_poses
 
 _CANONICAL = Rotation.from_euler('xyz', [(0, 0, 0), (np.pi, 0, 0), (np.pi / 2, 0, 0),
                                          (-np.pi / 2, 0, 0), (0, np.pi / 2, 0), (0, -np.pi / 2, 0)])
@@ -25,7 +25,16 @@ _CANONICAL = Rotation.from_euler('xyz', [(0, 0, 0), (np.pi, 0, 0), (np.pi / 2, 0
 
 @dataclass(frozen=True)
 class CandidateSettings:
-    """Sampler settings: canonical and anchored fractions, tilt (deg), column size, clearance (m)."""
+    """Sampler settings.
+
+    Attributes
+    ----------
+    canonical_fraction : float in [0, 1], share of canonical (axis-aligned) orientations
+    anchored_fraction : float in [0, 1], share of locations that put an object point over an area point
+    tilt_deg : float, degrees, standard deviation of the canonical orientations' tilt and yaw noise
+    column : float, metres, x-y column of the drop test (> 0)
+    clearance : float, metres, height added back after the first contact (>= 0)
+    """
 
     canonical_fraction: float = 0.5
     anchored_fraction: float = 0.5
@@ -34,8 +43,32 @@ class CandidateSettings:
     clearance: float = 0.004
 
 
+def _check_count(n, name):
+    if isinstance(n, (bool, np.bool_)) or not isinstance(n, (int, np.integer)):
+        raise TypeError(f'{name}: expected an int, got {type(n).__name__} {n!r}')
+
+
+def _check_settings(settings):
+    if not (0 <= settings.canonical_fraction <= 1 and 0 <= settings.anchored_fraction <= 1):
+        raise ValueError(f'settings: expected canonical_fraction and anchored_fraction in [0, 1], got '
+                         f'{settings.canonical_fraction}, {settings.anchored_fraction}')
+    if not (settings.column > 0 and settings.clearance >= 0 and settings.tilt_deg >= 0):
+        raise ValueError(f'settings: expected column > 0 m, clearance >= 0 m and tilt_deg >= 0 degrees, '
+                         f'got {settings.column}, {settings.clearance}, {settings.tilt_deg}')
+
+
 def area_yaw(area_points):
-    """Yaw (rad) of the principal horizontal axis of an area cloud."""
+    """Yaw of the principal horizontal axis of an area cloud.
+
+    Parameters
+    ----------
+    area_points : (n_a, 3) float, metres
+
+    Returns
+    -------
+    float, radians
+    """
+    area_points = check_cloud(area_points, 'area_points')
     xy = area_points[:, :2] - area_points[:, :2].mean(axis=0)
     w, v = np.linalg.eigh(xy.T @ xy)
     return float(np.arctan2(v[1, 1], v[0, 1]))
@@ -47,7 +80,21 @@ def sample_rotations(n, rng, settings=CandidateSettings(), yaw0=0.0):
     Canonical samples take a yaw of ``yaw0 + k pi/4`` (the area's principal
     directions and diagonals) plus ``tilt_deg`` noise, since racks and
     holders are built along their principal axes.
+
+    Parameters
+    ----------
+    n : int >= 0
+    rng : numpy.random.Generator
+    settings : CandidateSettings
+    yaw0 : float, radians, the area's principal yaw (:func:`area_yaw`)
+
+    Returns
+    -------
+    (n, 3, 3) float64
     """
+    _check_count(n, 'n')
+    if n < 0:
+        raise ValueError(f'n: expected >= 0 rotations, got {n}')
     canonical = rng.random(n) < settings.canonical_fraction
     rot = Rotation.random(n, random_state=rng).as_matrix()
     k = int(canonical.sum())
@@ -65,6 +112,14 @@ class ColumnIndex:
 
     Each area point is entered in its own column and the 8 neighbouring ones,
     so an object point is blocked by area points up to one column away.
+    A query point's key is ``column index * 100 + (z - z_lo)``: heights stay
+    below 100 m above ``z_lo``, so one sorted array orders points by column,
+    then by height, and ``searchsorted`` answers a column's query.
+
+    Parameters
+    ----------
+    area_points : (n_a, 3) float, metres (checked by the callers)
+    column : float, metres, side of the x-y columns
     """
 
     def __init__(self, area_points, column):
@@ -121,6 +176,7 @@ def drop_to_contact(object_points, area_index, rotations, translations, clearanc
     translations : (n, 3) float, metres
     supported : (n,) bool, False where nothing lies under the object
     """
+    rotations, translations = check_poses(rotations, translations)
     placed = np.einsum('nij,pj->npi', rotations, object_points) + translations[:, None, :]
     below = area_index.highest_below(placed)
     gap = placed[..., 2] - below
@@ -139,16 +195,25 @@ def sample_candidates(object_points, area_points, n, rng, settings=CandidateSett
     ----------
     object_points : (n_o, 3) float, metres, object frame
     area_points : (n_a, 3) float, metres, world frame
-    n : int, number of candidates wanted
+    n : int, number of candidates wanted (>= 1)
     rng : numpy.random.Generator
+    settings : CandidateSettings
+    max_rounds : int, sampling rounds before giving up on reaching ``n``
 
     Returns
     -------
-    rotations : (n, 3, 3) float
-    translations : (n, 3) float, metres
+    rotations : (m, 3, 3) float, m <= n (fewer when few samples land on the area)
+    translations : (m, 3) float, metres
+
+    Raises
+    ------
+    PlacingInputError
+        Refused clouds, an object larger than its area, or no supported placement.
     """
     object_points = check_cloud(object_points, 'object_points')
     area_points = check_cloud(area_points, 'area_points')
+    _check_count(n, 'n')
+    _check_settings(settings)
     if n < 1:
         raise ValueError(f'n: expected >= 1 candidates, got {n}')
     obj_extent = np.ptp(object_points, axis=0)

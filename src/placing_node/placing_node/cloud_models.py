@@ -59,7 +59,7 @@ import pybullet as pb
 from scipy.spatial import ConvexHull, QhullError
 
 from placing_node.catalog import ShapeModel
-from placing_node.clouds import PlacingInputError, check_cloud
+from placing_node.clouds import PlacingInputError, check_cloud, check_poses
 from placing_node.labeller import LabelSettings, StabilityLabeller
 from placing_node.views import voxel_downsample
 
@@ -102,6 +102,17 @@ class CloudModelSettings:
     labels: LabelSettings = LabelSettings(batch=1)
 
 
+def _check_points(points, name, min_points):
+    """``points`` as a finite float64 (n, 3) array with n >= ``min_points``, or PlacingInputError."""
+    points = np.asarray(points, dtype=np.float64)
+    if points.ndim != 2 or points.shape[1] != 3 or len(points) < min_points:
+        raise PlacingInputError(f'{name}: expected ({min_points} or more, 3) float metres, got shape '
+                                f'{points.shape}')
+    if not np.all(np.isfinite(points)):
+        raise PlacingInputError(f'{name}: contains NaN or infinite coordinates')
+    return points
+
+
 def _thickened(points, min_thickness):
     """``points``, with offset copies along the thinnest axis if thinner than ``min_thickness``."""
     centred = points - points.mean(axis=0)
@@ -117,12 +128,19 @@ def _thickened(points, min_thickness):
 def hull_vertices(points, min_thickness=0.004):
     """Vertices (m, 3), metres, of the convex hull of ``points`` (thickened if flat).
 
+    Parameters
+    ----------
+    points : (n, 3) float, metres, n >= 1
+    min_thickness : float, metres, clouds thinner than this are thickened to it
+
     Raises
     ------
     PlacingInputError
-        If the points span no volume even after thickening (collinear or a single point).
+        Wrong shapes, NaN, or points that span no volume even after thickening (collinear or a
+        single point).
     """
-    pts = _thickened(np.asarray(points, dtype=float), min_thickness)
+    points = _check_points(points, 'points', 1)
+    pts = _thickened(points, min_thickness)
     try:
         hull = ConvexHull(pts)
     except QhullError as exc:
@@ -141,16 +159,24 @@ def convex_mass_properties(vertices):
 
     Parameters
     ----------
-    vertices : (m, 3) float, metres, the hull's vertices
+    vertices : (m, 3) float, metres, the hull's vertices, m >= 4
 
     Returns
     -------
     volume : float, m^3
     centroid : (3,) float, metres
     second_moment : (3, 3) float, m^5, ``integral of (x - centroid)(x - centroid)^T dV``
+
+    Raises
+    ------
+    PlacingInputError
+        Wrong shapes, NaN, or vertices that span no volume.
     """
-    vertices = np.asarray(vertices, dtype=float)
-    hull = ConvexHull(vertices)
+    vertices = _check_points(vertices, 'vertices', 4)
+    try:
+        hull = ConvexHull(vertices)
+    except QhullError as exc:
+        raise PlacingInputError(f'vertices: no convex hull ({len(vertices)} points span no volume)') from exc
     apex = vertices[hull.vertices].mean(axis=0)
     u, v, w = (vertices[hull.simplices[:, k]] - apex for k in range(3))
     det = np.abs(np.einsum('ij,ij->i', u, np.cross(v, w)))
@@ -182,7 +208,7 @@ def octree_parts(points, max_cell, min_cell, flatness, margin, min_points, min_t
 
     Parameters
     ----------
-    points : (n, 3) float, metres
+    points : (n, 3) float, metres, n >= 1
     max_cell, min_cell : float, metres, largest and smallest cell sides
     flatness : float, metres, largest thickness (extent along the cell's
         thinnest principal axis) of a cell kept whole
@@ -197,6 +223,7 @@ def octree_parts(points, max_cell, min_cell, flatness, margin, min_points, min_t
     if not 0 <= margin < max_cell or not 0 < min_cell <= max_cell:
         raise ValueError(f'octree_parts: expected 0 <= margin < max_cell and 0 < min_cell <= max_cell, '
                          f'got {margin}, {max_cell}, {min_cell}')
+    points = _check_points(points, 'points', 1)
     lo = points.min(axis=0)
     keys, inverse = np.unique(np.floor((points - lo) / max_cell).astype(np.int64), axis=0, return_inverse=True)
     inverse = inverse.ravel()
@@ -391,6 +418,7 @@ class CloudStabilityChecker:
                               physicsClientId=world.client)
 
     def close(self):
+        """Disconnect the checker's PyBullet world."""
         self._labeller.close()
 
     def __enter__(self):
@@ -400,7 +428,12 @@ class CloudStabilityChecker:
         self.close()
 
     def colliding(self, rotations, translations):
-        """Whether each placement (clouds' frames) starts inside the area model, (n,) bool; no simulation."""
+        """Whether each placement (clouds' frames) starts inside the area model, (n,) bool; no simulation.
+
+        ``rotations`` (n, 3, 3) and ``translations`` (n, 3) metres are checked by
+        :func:`placing_node.clouds.check_poses` (PlacingInputError).
+        """
+        rotations, translations = check_poses(rotations, translations)
         return self._labeller.colliding(*self.object_model.body_poses(rotations, translations))
 
     def check(self, rotations, translations):
@@ -415,7 +448,13 @@ class CloudStabilityChecker:
         -------
         stable : (n,) bool, stayed within the labeller's bounds for its duration
         colliding : (n,) bool, the start pose penetrates the area model (not simulated)
+
+        Raises
+        ------
+        PlacingInputError
+            Placements refused by :func:`placing_node.clouds.check_poses`.
         """
+        rotations, translations = check_poses(rotations, translations)
         rot, trans = self.object_model.body_poses(rotations, translations)
         stable, colliding, _ = self._labeller.label(rot, trans)
         return stable, colliding
@@ -464,6 +503,9 @@ def first_stable(checker, rotations, translations, top_k, max_checks):
     """
     if top_k < 1 or max_checks < 1:
         raise ValueError(f'top_k, max_checks: expected >= 1, got {top_k}, {max_checks}')
+    if len(rotations) != len(translations):
+        raise ValueError(f'rotations, translations: expected the same number of placements, got '
+                         f'{len(rotations)} and {len(translations)}')
     passed, n_colliding, checked, examined = [], 0, 0, 0
     for i in range(len(rotations)):
         if checked == max_checks or len(passed) == top_k:

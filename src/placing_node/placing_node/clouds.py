@@ -1,4 +1,4 @@
-"""Validation of point clouds where they enter the placing code."""
+"""Validation of point clouds and placements where they enter the placing code."""
 
 import numpy as np
 
@@ -27,3 +27,44 @@ def check_cloud(points, name, min_points=4):
     if sv[0] < 1e-6 or sv[1] < 1e-3 * sv[0]:
         raise PlacingInputError(f'{name}: degenerate cloud (a single point or collinear points)')
     return points
+
+
+def check_poses(rotations, translations, min_poses=0, tolerance=1e-6):
+    """Return placements as float64 arrays (n, 3, 3) and (n, 3), or raise :class:`PlacingInputError`.
+
+    A placement takes an object-frame point ``o`` to ``R o + t``.  Rejects
+    wrong shapes, fewer than ``min_poses`` placements, non-finite values and
+    matrices that are not proper rotations (``R^T R = I`` and ``det R = +1``
+    within ``tolerance``): a scaled or reflected matrix would silently
+    stretch or mirror the object.
+
+    Parameters
+    ----------
+    rotations : (n, 3, 3) float, object-to-area rotations
+    translations : (n, 3) float, metres
+    min_poses : int, fewest placements accepted
+    tolerance : float, largest deviation of ``R^T R`` from ``I`` (and of ``det R`` from 1)
+
+    Returns
+    -------
+    rotations : (n, 3, 3) float64
+    translations : (n, 3) float64, metres
+    """
+    rotations = np.asarray(rotations, dtype=np.float64)
+    translations = np.asarray(translations, dtype=np.float64)
+    if rotations.ndim != 3 or rotations.shape[1:] != (3, 3):
+        raise PlacingInputError(f'rotations: expected (n, 3, 3) float rotation matrices, got shape '
+                                f'{rotations.shape}')
+    if translations.shape != (len(rotations), 3):
+        raise PlacingInputError(f'translations: expected ({len(rotations)}, 3) float metres, got shape '
+                                f'{translations.shape}')
+    if len(rotations) < min_poses:
+        raise PlacingInputError(f'rotations: expected {min_poses} or more placements, got {len(rotations)}')
+    if not (np.all(np.isfinite(rotations)) and np.all(np.isfinite(translations))):
+        raise PlacingInputError('rotations, translations: contain NaN or infinite values')
+    gram = np.einsum('nji,njk->nik', rotations, rotations)
+    if len(rotations) and (np.abs(gram - np.eye(3)).max() > tolerance
+                           or np.abs(np.linalg.det(rotations) - 1.0).max() > tolerance):
+        raise PlacingInputError('rotations: expected proper rotation matrices (R^T R = I, det R = +1), '
+                                'got a scaled, sheared or reflected matrix')
+    return rotations, translations

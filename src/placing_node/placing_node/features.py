@@ -30,7 +30,7 @@ import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
 from placing_node.candidates import ColumnIndex
-from placing_node.clouds import check_cloud
+from placing_node.clouds import check_cloud, check_poses
 from placing_node.views import voxel_downsample
 
 CONTACT = slice(0, 12)
@@ -41,7 +41,24 @@ GROUPS = {'contact': CONTACT, 'caging': CAGING, 'histogram': HISTOGRAM}
 
 @dataclass(frozen=True)
 class FeatureSettings:
-    """Feature settings; the defaults are the thesis's (145 features)."""
+    """Feature settings; the defaults are the thesis's (145 features, Sec. 7.4.1).
+
+    Attributes
+    ----------
+    contact_fraction : float, share of the area points under the object taken as contacts
+    min_contacts : int, fewest contacts taken when there are that many
+    contact_cell : float, metres, x-y cell of the object's lower envelope
+    contact_tolerance : float, metres, how far an area point may poke into that envelope
+    cage_scale, cage_center : float, the 3x3x3 zones: bounding box scaled by 1.6, centre zone 1.05
+    n_r, n_theta : int, radial and azimuthal cells of the relative-height histogram
+    n_z, n_rho : int, layers and rings of the histogram cylinder (both > 2)
+    max_ratio : float, cap of the object/area count ratio
+    hull_directions : int, directions of the support function standing for x-y convex hulls
+    column : float, metres, x-y column of the above/below queries
+    max_object_points : int, object points kept (evenly subsampled)
+    area_voxel : float, metres, voxel grid of the area cloud (0: none)
+    no_contact_distance : float, metres, falling distance reported without contacts
+    """
 
     contact_fraction: float = 0.05
     min_contacts: int = 3
@@ -62,11 +79,17 @@ class FeatureSettings:
 
     @property
     def n_features(self):
+        """Number of feature columns (145 with the defaults)."""
         return 12 + 9 + 12 + self.n_r * self.n_theta + 3 * self.n_z * self.n_rho
 
 
 def feature_names(settings=FeatureSettings()):
-    """Names of the feature columns, in order."""
+    """Names of the feature columns, in order.
+
+    Returns
+    -------
+    list of ``settings.n_features`` str
+    """
     names = ['falling_distance', 'var_xy', 'var_z', 'eig1', 'eig2', 'eig3', 'eig2_over_eig1',
              'eig3_over_eig2', 'com_to_hull_boundary', 'hull_area_ratio', 'frac_above', 'frac_below']
     names += [f'cage_max_height_{j}{k}' for j in range(3) for k in range(3)]
@@ -111,16 +134,15 @@ def _subsample(points, m):
     return points[np.linspace(0, len(points) - 1, m).astype(int)]
 
 
-def _check_poses(rotations, translations):
-    rotations = np.asarray(rotations, dtype=float)
-    translations = np.asarray(translations, dtype=float)
-    if rotations.ndim != 3 or rotations.shape[1:] != (3, 3):
-        raise ValueError(f'rotations: expected (n, 3, 3) float, got shape {rotations.shape}')
-    if translations.shape != (len(rotations), 3):
-        raise ValueError(f'translations: expected ({len(rotations)}, 3) float metres, got {translations.shape}')
-    if not (np.all(np.isfinite(rotations)) and np.all(np.isfinite(translations))):
-        raise ValueError('rotations, translations: contain NaN or infinite values')
-    return rotations, translations
+def _check_settings(s):
+    if s.n_z <= 2 or s.n_rho <= 2 or s.n_r < 1 or s.n_theta < 1:
+        raise ValueError(f'settings: expected n_z > 2, n_rho > 2 (the histogram cylinder is scaled by '
+                         f'n / (n - 2)), n_r >= 1 and n_theta >= 1, got n_z={s.n_z}, n_rho={s.n_rho}, '
+                         f'n_r={s.n_r}, n_theta={s.n_theta}')
+    if not (s.contact_cell > 0 and s.column > 0 and s.hull_directions >= 3 and s.max_object_points >= 1):
+        raise ValueError(f'settings: expected contact_cell > 0 m, column > 0 m, hull_directions >= 3 and '
+                         f'max_object_points >= 1, got {s.contact_cell}, {s.column}, {s.hull_directions}, '
+                         f'{s.max_object_points}')
 
 
 def placement_features(object_points, area_points, rotations, translations, settings=FeatureSettings()):
@@ -130,7 +152,7 @@ def placement_features(object_points, area_points, rotations, translations, sett
     ----------
     object_points : (n_o, 3) float64, metres, object frame
     area_points : (n_a, 3) float64, metres, world frame (z up)
-    rotations : (n, 3, 3) float64, object-to-world rotations
+    rotations : (n, 3, 3) float64, object-to-world rotations, n >= 1
     translations : (n, 3) float64, metres
     settings : FeatureSettings
 
@@ -138,10 +160,19 @@ def placement_features(object_points, area_points, rotations, translations, sett
     -------
     (n, settings.n_features) float64
         145 columns with the default settings; see :func:`feature_names`.
+
+    Raises
+    ------
+    PlacingInputError
+        Clouds refused by :func:`placing_node.clouds.check_cloud`, or placements by
+        :func:`placing_node.clouds.check_poses` (no placement, wrong shapes, NaN, not rotations).
+    ValueError
+        Settings the features cannot be computed with (``n_z`` or ``n_rho`` <= 2, ...).
     """
     object_points = check_cloud(object_points, 'object_points')
     area_points = check_cloud(area_points, 'area_points')
-    rotations, translations = _check_poses(rotations, translations)
+    rotations, translations = check_poses(rotations, translations, min_poses=1)
+    _check_settings(settings)
     s = settings
     obj = _subsample(object_points, s.max_object_points)
     if s.area_voxel > 0:

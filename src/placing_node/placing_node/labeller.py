@@ -16,12 +16,25 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from placing_node.clouds import check_poses
 from placing_node.world import PhysicsWorld
 
 
 @dataclass(frozen=True)
 class LabelSettings:
-    """Stability test settings (seconds, metres, degrees) and batching."""
+    """Stability test settings and batching.
+
+    Attributes
+    ----------
+    duration : float, seconds of simulated time a placement must stay
+    max_translation : float, metres, largest movement of a stable placement
+    max_rotation_deg : float, degrees, largest rotation of a stable placement
+    check_every : int, simulation steps between two checks of the bounds
+    max_penetration : float, metres, deepest start penetration simulated (deeper: colliding)
+    batch : int, placements simulated together (copies of the area in one world)
+    spacing : float, metres, distance between the copies
+    time_step : float, seconds per simulation step
+    """
 
     duration: float = 2.0
     max_translation: float = 0.05
@@ -33,23 +46,17 @@ class LabelSettings:
     time_step: float = 1.0 / 240.0
 
 
-def _poses(rotations, translations):
-    """Placements as float arrays (n, 3, 3) and (n, 3); ValueError for other shapes."""
-    rotations = np.asarray(rotations, dtype=float)
-    translations = np.asarray(translations, dtype=float)
-    if rotations.ndim != 3 or rotations.shape[1:] != (3, 3):
-        raise ValueError(f'rotations: expected (n, 3, 3), got shape {rotations.shape}')
-    if translations.shape != (len(rotations), 3):
-        raise ValueError(f'translations: expected ({len(rotations)}, 3) metres, got {translations.shape}')
-    return rotations, translations
-
-
 class StabilityLabeller:
     """Simulate placements of one object in one area.
+
+    Owns a PyBullet DIRECT world (:class:`placing_node.world.PhysicsWorld`) holding
+    ``settings.batch`` copies of the area and of the object; close it with :meth:`close`
+    or use the labeller as a context manager.
 
     Parameters
     ----------
     object_model, area_model : catalog.ShapeModel
+        The object (mass > 0 kg) and the static area (mass 0).
     settings : LabelSettings
     """
 
@@ -66,6 +73,7 @@ class StabilityLabeller:
         self.objects = [self.world.add(object_model, position=o + (0, 0, 50.0)) for o in self.offsets]
 
     def close(self):
+        """Disconnect the labeller's PyBullet world."""
         self.world.close()
 
     def __enter__(self):
@@ -88,8 +96,13 @@ class StabilityLabeller:
         Returns
         -------
         (n,) bool
+
+        Raises
+        ------
+        PlacingInputError
+            Placements refused by :func:`placing_node.clouds.check_poses`.
         """
-        rotations, translations = _poses(rotations, translations)
+        rotations, translations = check_poses(rotations, translations)
         quats = Rotation.from_matrix(rotations).as_quat()
         out = np.zeros(len(quats), bool)
         for i, (q, t) in enumerate(zip(quats, translations)):
@@ -113,8 +126,13 @@ class StabilityLabeller:
             by more than ``max_penetration`` (such placements are not simulated)
         final_rotations : (n, 3, 3) float, orientation at the end of the
             simulation (for unstable placements: when they were found unstable)
+
+        Raises
+        ------
+        PlacingInputError
+            Placements refused by :func:`placing_node.clouds.check_poses`.
         """
-        rotations, translations = _poses(rotations, translations)
+        rotations, translations = check_poses(rotations, translations)
         s = self.settings
         n = len(rotations)
         quats = Rotation.from_matrix(rotations).as_quat()

@@ -45,8 +45,13 @@ class PlacementModel:
     """
 
     def __init__(self, coef, intercept, tasks):
+        # not an estimator: a container of learned weights, so it checks them on construction
         coef = np.atleast_2d(np.asarray(coef, dtype=float))
         intercept = np.atleast_1d(np.asarray(intercept, dtype=float))
+        if coef.ndim != 2 or coef.shape[1] < 1:
+            raise ValueError(f'coef: expected (r, p) float weights, got shape {coef.shape}')
+        if not (np.all(np.isfinite(coef)) and np.all(np.isfinite(intercept))):
+            raise ValueError('coef, intercept: contain NaN or infinite values')
         if intercept.shape != (coef.shape[0],):
             raise ValueError(f'intercept: expected ({coef.shape[0]},), got {intercept.shape}')
         if len(tasks) != coef.shape[0]:
@@ -57,7 +62,21 @@ class PlacementModel:
 
     @classmethod
     def from_estimator(cls, estimator, tasks=None):
-        """Convert a fitted LinearSVM, IndependentSVMs or SharedSparsitySVM."""
+        """Convert a fitted LinearSVM, IndependentSVMs or SharedSparsitySVM.
+
+        The estimators learn on standardised features ``(x - mean) / scale``; the weights
+        are folded back into raw feature units: ``theta / scale`` and
+        ``b - (theta / scale) . mean``.
+
+        Parameters
+        ----------
+        estimator : fitted :mod:`placing_node.svm` estimator
+        tasks : sequence of str or None, task names (default: the estimator's ``tasks_``)
+
+        Returns
+        -------
+        PlacementModel
+        """
         if hasattr(estimator, 'models_'):
             parts = [cls.from_estimator(m) for m in estimator.models_]
             coef = np.concatenate([p.coef for p in parts])
@@ -70,10 +89,12 @@ class PlacementModel:
         return cls(theta, b, names)
 
     def task_scores(self, X):
-        """Per-task margins (n, r)."""
+        """Per-task margins (n, r) of feature rows ``X`` (n, p)."""
         X = np.asarray(X, dtype=float)
         if X.ndim != 2 or X.shape[1] != self.coef.shape[1]:
             raise ValueError(f'X: expected (n, {self.coef.shape[1]}) features, got {X.shape}')
+        if not np.all(np.isfinite(X)):
+            raise ValueError('X: contains NaN or infinite values')
         return X @ self.coef.T + self.intercept
 
     def score(self, X):
@@ -117,11 +138,22 @@ class PlacementModel:
         return self, f'ranked by the vote of {len(self.tasks)} task models ({why})'
 
     def save(self, path):
+        """Write ``coef``, ``intercept`` and ``tasks`` to an ``.npz`` file (no pickles)."""
         np.savez(path, coef=self.coef, intercept=self.intercept, tasks=np.array(self.tasks))
 
     @classmethod
     def load(cls, path):
+        """Read a model written by :meth:`save` (``allow_pickle=False``).
+
+        Raises
+        ------
+        ValueError
+            A file without the arrays ``coef``, ``intercept`` and ``tasks``, or with bad ones.
+        """
         with np.load(path, allow_pickle=False) as f:
+            missing = [k for k in ('coef', 'intercept', 'tasks') if k not in f.files]
+            if missing:
+                raise ValueError(f'{path}: not a placing model (no {", ".join(missing)} array)')
             return cls(f['coef'], f['intercept'], list(f['tasks']))
 
 
@@ -214,15 +246,23 @@ def rank_placements(object_points, area_points, model, top_k, rng, settings=Rank
         checks stability builds the collision models once; when None, one is
         built (with ``settings.collision_models``) and closed here.
 
+    Returns
+    -------
+    RankedPlacements, at most ``top_k`` placements, best first
+
     Raises
     ------
     PlacingInputError
         Refused clouds (:func:`check_placing_clouds`), an object larger than
-        its area, or no supported (and, with ``reject_colliding``,
-        collision-free) placement.
+        its area, no supported (and, with ``reject_colliding``,
+        collision-free) placement, or ``top_k`` not an int >= 1.
+    TypeError
+        ``rng`` not a ``numpy.random.Generator``.
     """
-    if top_k < 1:
-        raise PlacingInputError(f'top_k: expected >= 1, got {top_k}')
+    if isinstance(top_k, bool) or not isinstance(top_k, (int, np.integer)) or top_k < 1:
+        raise PlacingInputError(f'top_k: expected an int >= 1, got {top_k!r}')
+    if not isinstance(rng, np.random.Generator):
+        raise TypeError(f'rng: expected a numpy.random.Generator, got {type(rng).__name__}')
     object_points, area_points = check_placing_clouds(object_points, area_points, settings)
     rot, trans = sample_candidates(object_points, area_points, settings.n_candidates, rng, settings.candidates)
     if settings.reject_colliding:

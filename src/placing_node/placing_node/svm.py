@@ -104,8 +104,19 @@ def smoothed_hinge(margins, mu):
 
     ``h(m) = 0`` for ``m >= 1``, ``(1 - m)^2 / (2 mu)`` for ``1 - mu < m < 1``,
     ``1 - m - mu / 2`` otherwise.
+
+    Parameters
+    ----------
+    margins : (n,) float, ``y (theta . phi + b)``
+    mu : float > 0, smoothing
+
+    Returns
+    -------
+    loss, grad : (n,) float
     """
-    z = 1.0 - margins
+    if not mu > 0:
+        raise ValueError(f'mu: expected > 0, got {mu}')
+    z = 1.0 - np.asarray(margins, dtype=float)
     loss = np.where(z <= 0, 0.0, np.where(z < mu, z * z / (2 * mu), z - mu / 2))
     grad = -np.clip(z / mu, 0.0, 1.0)
     return loss, grad
@@ -117,7 +128,12 @@ def soft_threshold(v, t):
 
 
 def project_l1_columns(v, radius):
-    """Project each column of ``v`` (r, p) onto the l1 ball of the given radius (Duchi et al. 2008)."""
+    """Project each column of ``v`` (r, p) onto the l1 ball of the given radius (Duchi et al. 2008).
+
+    Returns the (r, p) projection; ``radius`` must be >= 0.
+    """
+    if not radius >= 0:
+        raise ValueError(f'radius: expected >= 0, got {radius}')
     a = np.abs(v)
     inside = a.sum(axis=0) <= radius
     u = -np.sort(-a, axis=0)
@@ -138,8 +154,8 @@ def prox_l1_inf(v, t):
 def _check_xy(X, y, tasks=None):
     X = np.asarray(X, dtype=float)
     y = np.asarray(y)
-    if X.ndim != 2:
-        raise ValueError(f'X: expected (n, p) float features, got shape {X.shape}')
+    if X.ndim != 2 or X.shape[0] < 1 or X.shape[1] < 1:
+        raise ValueError(f'X: expected (n, p) float features with n, p >= 1, got shape {X.shape}')
     if y.shape != (len(X),):
         raise ValueError(f'y: expected ({len(X)},) labels in {{-1, 1}} or {{0, 1}}, got shape {y.shape}')
     if not np.all(np.isfinite(X)):
@@ -154,6 +170,27 @@ def _check_xy(X, y, tasks=None):
     if tasks.shape != (len(X),):
         raise ValueError(f'tasks: expected ({len(X)},) task ids, got shape {tasks.shape}')
     return X, y, tasks
+
+
+def _check_hyper(estimator):
+    """Refuse hyperparameters FISTA cannot run with (called by ``fit``, not ``__init__``)."""
+    if not (np.isfinite(estimator.C) and estimator.C > 0 and np.isfinite(estimator.mu) and estimator.mu > 0):
+        raise ValueError(f'C, mu: expected finite > 0, got {estimator.C}, {estimator.mu}')
+    if not estimator.tol >= 0:
+        raise ValueError(f'tol: expected >= 0, got {estimator.tol}')
+
+
+def _check_features(X, scaler):
+    """Feature rows ``X`` as a finite (n, p) float array for a model fitted on p features."""
+    if not hasattr(scaler, 'mean_'):
+        raise RuntimeError('call fit before scoring')
+    X = np.asarray(X, dtype=float)
+    p = len(scaler.mean_)
+    if X.ndim != 2 or X.shape[1] != p:
+        raise ValueError(f'X: expected (n, {p}) float features, got shape {X.shape}')
+    if not np.all(np.isfinite(X)):
+        raise ValueError('X: contains NaN or infinite values')
+    return X
 
 
 class _Standardiser:
@@ -305,9 +342,21 @@ class LinearSVM:
         self.tol = tol
 
     def fit(self, X, y):
+        """Fit Eq. 7.2 on standardised features.
+
+        Parameters
+        ----------
+        X : (n, p) float, features (``placing_node.features``)
+        y : (n,) labels in {-1, 1} or {0, 1} (1: a good placement)
+
+        Returns
+        -------
+        self
+        """
         X, y = _check_xy(X, y)
-        if self.C <= 0 or self.mu <= 0:
-            raise ValueError(f'C, mu: expected > 0, got {self.C}, {self.mu}')
+        _check_hyper(self)
+        if len(np.unique(y)) < 2:
+            raise ValueError('y: expected both classes (good and bad placements), got one')
         self.scaler_ = _Standardiser().fit(X)
         Z = self.scaler_.transform(X)
         self.solver_info_ = {}
@@ -320,18 +369,39 @@ class LinearSVM:
 
     def decision_function(self, X):
         """Signed margins (n,) of feature rows X (n, p)."""
-        return self.scaler_.transform(np.asarray(X, dtype=float)) @ self.coef_ + self.intercept_
+        X = _check_features(X, getattr(self, 'scaler_', None))
+        return self.scaler_.transform(X) @ self.coef_ + self.intercept_
 
 
 def vote(scores):
-    """Combine per-model scores (n, r) by voting: the number of models that
-    accept a placement, ties broken by the mean margin (a value in (0, 1))."""
+    """Combine per-model scores by voting (Eq. 7.3: "different models vote").
+
+    The number of models that accept a placement, ties broken by the mean
+    margin squashed into (0, 1).
+
+    Parameters
+    ----------
+    scores : (n, r) float, margins of r >= 1 models
+
+    Returns
+    -------
+    (n,) float
+    """
     scores = np.asarray(scores, dtype=float)
+    if scores.ndim != 2 or scores.shape[1] < 1:
+        raise ValueError(f'scores: expected (n, r) float margins with r >= 1, got shape {scores.shape}')
+    if not np.all(np.isfinite(scores)):
+        raise ValueError('scores: contains NaN or infinite values')
     return (scores > 0).sum(axis=1) + 1.0 / (1.0 + np.exp(-scores.mean(axis=1)))
 
 
 class IndependentSVMs:
-    """One soft-margin SVM per task, combined by :func:`vote` (Table 7.2, "indep.")."""
+    """One soft-margin SVM per task, combined by :func:`vote` (Table 7.2, "indep.").
+
+    Parameters
+    ----------
+    C, mu, class_weight, max_iter, tol : as in :class:`LinearSVM`
+    """
 
     def __init__(self, C=0.01, mu=0.05, class_weight='balanced', max_iter=3000, tol=1e-6):
         self.C = C
@@ -341,7 +411,20 @@ class IndependentSVMs:
         self.tol = tol
 
     def fit(self, X, y, tasks):
+        """Fit one :class:`LinearSVM` (Eq. 7.2) per task.
+
+        Parameters
+        ----------
+        X : (n, p) float, features
+        y : (n,) labels in {-1, 1} or {0, 1}
+        tasks : (n,) task ids (object-area pairs); every task needs both classes
+
+        Returns
+        -------
+        self
+        """
         X, y, tasks = _check_xy(X, y, tasks)
+        _check_hyper(self)
         self.tasks_ = np.unique(tasks)
         self.models_ = []
         for task in self.tasks_:
@@ -353,10 +436,13 @@ class IndependentSVMs:
         return self
 
     def task_scores(self, X):
-        """Per-task margins (n, r)."""
+        """Per-task margins (n, r) of feature rows X (n, p)."""
+        if not hasattr(self, 'models_'):
+            raise RuntimeError('call fit before scoring')
         return np.column_stack([m.decision_function(X) for m in self.models_])
 
     def decision_function(self, X):
+        """Voted scores (n,) of feature rows X (n, p) (:func:`vote`)."""
         return vote(self.task_scores(X))
 
 
@@ -383,8 +469,21 @@ class SharedSparsitySVM:
         self.tol = tol
 
     def fit(self, X, y, tasks):
+        """Fit Eq. 7.3 on standardised features, one weight vector per task.
+
+        Parameters
+        ----------
+        X : (n, p) float, features
+        y : (n,) labels in {-1, 1} or {0, 1}
+        tasks : (n,) task ids (object-area pairs)
+
+        Returns
+        -------
+        self
+        """
         X, y, tasks = _check_xy(X, y, tasks)
-        if self.lambda_s < 0 or self.lambda_b < 0:
+        _check_hyper(self)
+        if not (self.lambda_s >= 0 and self.lambda_b >= 0):
             raise ValueError(f'lambda_s, lambda_b: expected >= 0, got {self.lambda_s}, {self.lambda_b}')
         self.scaler_ = _Standardiser().fit(X)
         Z = self.scaler_.transform(X)
@@ -413,7 +512,10 @@ class SharedSparsitySVM:
         return self.S_ + self.B_
 
     def task_scores(self, X):
-        return self.scaler_.transform(np.asarray(X, dtype=float)) @ self.coef_.T + self.intercept_
+        """Per-task margins (n, r) of feature rows X (n, p)."""
+        X = _check_features(X, getattr(self, 'scaler_', None))
+        return self.scaler_.transform(X) @ self.coef_.T + self.intercept_
 
     def decision_function(self, X):
+        """Voted scores (n,) of feature rows X (n, p) (:func:`vote`)."""
         return vote(self.task_scores(X))
