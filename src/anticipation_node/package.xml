@@ -8,15 +8,17 @@
   <license>BSD-3-Clause</license>
 
   <exec_depend>rclpy</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
+  <exec_depend>builtin_interfaces</exec_depend>
   <exec_depend>std_msgs</exec_depend>
-  <exec_depend>std_srvs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
-  <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>visualization_msgs</exec_depend>
   <exec_depend>scene_interfaces</exec_depend>
   <exec_depend>perception_node</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
+  <!-- bag_export writes bags with rosbags, which has no rosdep key: pip install rosbags
+       (README, "On a full ROS 2 Jazzy install") -->
 
   <!-- evaluation figures only -->
   <exec_depend>python3-matplotlib</exec_depend>

@@ -8,15 +8,16 @@
   <license>BSD-3-Clause</license>
 
   <exec_depend>rclpy</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>std_msgs</exec_depend>
-  <exec_depend>std_srvs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
-  <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>visualization_msgs</exec_depend>
   <exec_depend>scene_interfaces</exec_depend>
   <exec_depend>perception_node</exec_depend>
   <!-- the 20 -> 15 joint mapping of UTKinect and the shared data paths (skeleton.py) -->
   <exec_depend>anticipation_node</exec_depend>
+  <!-- scene_adapter generates the arrangement rooms with sim_bridge's room generator -->
+  <exec_depend>sim_bridge</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
 
@@ -24,6 +25,8 @@
   <exec_depend>python3-matplotlib</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
+  <test_depend>std_srvs</test_depend>
+  <test_depend>action_msgs</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

@@ -8,15 +8,18 @@
   <license>BSD-3-Clause</license>
 
   <exec_depend>rclpy</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>std_msgs</exec_depend>
-  <exec_depend>std_srvs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>visualization_msgs</exec_depend>
   <exec_depend>scene_interfaces</exec_depend>
+  <!-- not sim_bridge, though evaluation/ imports it: sim_bridge exec_depends on this
+       package, and colcon refuses the cycle (tests/test_manifests.py) -->
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
-  <exec_depend>python3-open3d</exec_depend>
+  <!-- rosdep knows open3d by its pip key only (no python3-open3d) -->
+  <exec_depend>python3-open3d-pip</exec_depend>
 
   <!-- evaluation figures only -->
   <exec_depend>python3-matplotlib</exec_depend>
