@@ -2,13 +2,21 @@
 """Start the nodes of a ROS 2 YAML launch file, where ``ros2 launch`` is absent.
 
 Supports the subset of the YAML launch format this project uses:
-``arg`` (name, default), ``node`` (pkg, exec, name, namespace, param with
-``from`` files and ``name``/``value`` pairs, remap, args, ros_args, env,
-output) and the substitutions ``$(var NAME)``, ``$(env NAME)``,
-``$(env NAME DEFAULT)``, ``$(find-pkg-share PKG)`` and
-``$(find-pkg-prefix PKG)``. Executables are looked up where ``ros2 run``
-looks: ``<prefix>/lib/<pkg>/<exec>`` of the package's prefix in the ament
-index (``AMENT_PREFIX_PATH``).
+``arg`` (name, default, description, choices), ``node`` (pkg, exec, name,
+namespace, param with ``from`` files and ``name``/``value`` pairs, remap,
+args, ros_args, env, output) and the substitutions ``$(var NAME)``,
+``$(env NAME)``, ``$(env NAME DEFAULT)``, ``$(find-pkg-share PKG)`` and
+``$(find-pkg-prefix PKG)``, read as launch_ros reads them, so that one file
+means the same to both: a quoted literal parameter value stays a string
+(``value: "2.0"``), a value made by a substitution is read as YAML
+(``value: $(var rate)`` gives 2.0), ``args`` and ``ros_args`` split at
+whitespace (no shell quoting), a node without ``name`` keeps its own name.
+Anything else is refused by name, never ignored: an attribute ``ros2 launch``
+refuses too ("Unexpected attribute(s)"), and one it accepts that this runner
+does not implement (``if``, ``unless``, ``respawn``, ``launch-prefix``, ...;
+entries other than ``arg`` and ``node``). Executables are looked up where
+``ros2 run`` looks: ``<prefix>/lib/<pkg>/<exec>`` of the package's prefix in
+the ament index (``AMENT_PREFIX_PATH``).
 
 Each node runs in its own process group; each line it prints is prefixed
 with ``[name]``. Ctrl-C or SIGTERM (or ``--duration``) sends SIGINT to
@@ -22,6 +30,8 @@ Usage::
 from __future__ import annotations
 
 import argparse
+import json
+import math
 import os
 import re
 import shlex
@@ -41,6 +51,34 @@ class LaunchError(RuntimeError):
     """The launch file cannot be run."""
 
 
+#: Attributes of each entry the runner implements (launch_ros' Node.parse and ExecuteProcess.parse,
+#: launch's DeclareLaunchArgument.parse name them so in the YAML frontend).
+ATTRIBUTES = {
+    'arg': {'name', 'default', 'description', 'choices'},
+    'node': {'pkg', 'exec', 'name', 'namespace', 'param', 'remap', 'args', 'ros_args', 'env',
+             'output'},
+    'remap': {'from', 'to'},
+    'env': {'name', 'value'},
+}
+#: Attributes ros2 launch accepts on a node that this runner does not implement: refused, since
+#: ignoring them changes what runs (an ``if: false`` node would start here).
+NOT_IMPLEMENTED = {'if', 'unless', 'cwd', 'launch-prefix', 'on_exit', 'respawn', 'respawn_delay',
+                   'respawn_max_retries', 'sigterm_timeout', 'sigkill_timeout', 'shell',
+                   'emulate_tty', 'exec_name', 'node-name'}
+
+
+def _only(body: dict, allowed: set, where: str):
+    """Refuse attributes the runner would otherwise ignore."""
+    extra = set(body) - allowed
+    unimplemented = sorted(extra & NOT_IMPLEMENTED)
+    if unimplemented:
+        raise LaunchError(f'{where}: {unimplemented} not implemented by this runner '
+                          '(ros2 launch accepts them; this runner would ignore them)')
+    if extra:
+        raise LaunchError(f'{where}: unknown attributes {sorted(extra)} (ros2 launch refuses them '
+                          f'too: "Unexpected attribute(s)"); known: {sorted(allowed)}')
+
+
 def package_prefix(pkg: str) -> Path:
     """Install prefix of a package, from the ament index on AMENT_PREFIX_PATH."""
     for prefix in os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep):
@@ -55,6 +93,10 @@ _SUBSTITUTION = re.compile(r'\$\(([a-z-]+)((?:\s+[^)\s]+)*)\)')
 
 def substitute(text, args: dict) -> str:
     """Resolve the launch substitutions in a string."""
+    if '$(' in _SUBSTITUTION.sub('', str(text)):
+        raise LaunchError(f'unsupported or malformed substitution in {text!r} (supported: '
+                          '$(var N), $(env N [DEFAULT]), $(find-pkg-share P), $(find-pkg-prefix P))')
+
     def one(match):
         kind, rest = match.group(1), match.group(2).split()
         if not rest:
@@ -75,6 +117,55 @@ def substitute(text, args: dict) -> str:
             return str(package_prefix(rest[0]))
         raise LaunchError(f'unsupported substitution $({kind} ...)')
     return _SUBSTITUTION.sub(one, str(text))
+
+
+def command_line(text, args: dict) -> list:
+    """Split ``args``/``ros_args`` as launch does: at whitespace of the text, not of the values.
+
+    launch's ``_parse_cmdline`` splits its text parts at whitespace, without shell quoting,
+    and keeps what a substitution gives in one argument (with the text that touches it).
+    """
+    words, word, end = [], '', 0
+    text = str(text)
+    substitute(text, args)  # refuse what is unsupported before splitting
+    for match in list(_SUBSTITUTION.finditer(text)) + [None]:
+        literal = text[end:match.start() if match else len(text)]
+        for i, piece in enumerate(re.split(r'(\s+)', literal)):
+            if i % 2 == 0:
+                word += piece
+            elif word:  # whitespace ends the word
+                words.append(word)
+                word = ''
+        if match:
+            word += substitute(match.group(0), args)
+            end = match.end()
+    if word:
+        words.append(word)
+    return words
+
+
+def parameter_value(value, args: dict, where: str) -> str:
+    """The ``-p name:=TEXT`` text that gives a node what launch_ros gives it for ``value``.
+
+    launch_ros keeps a literal string a string (``"2.0"`` is the string 2.0) and reads what
+    substitutions make as YAML (``$(var rate)`` with rate 2.0 is the double 2.0); a YAML
+    number or boolean stays one. rcl reads the ``-p`` text as YAML.
+    """
+    if isinstance(value, list):
+        return '[' + ', '.join(parameter_value(v, args, where) for v in value) + ']'
+    if isinstance(value, bool):
+        return 'true' if value else 'false'
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, float) and math.isfinite(value):
+        return repr(value)
+    if isinstance(value, str):
+        if _SUBSTITUTION.search(value):
+            return substitute(value, args)
+        substitute(value, args)  # a malformed '$(' is refused, not passed on as text
+        return json.dumps(value)  # a double-quoted YAML string: rcl keeps it a string
+    raise LaunchError(f'{where}: value must be a string, number, boolean or list of them, '
+                      f'got {value!r}')
 
 
 @dataclass
@@ -107,6 +198,7 @@ def parse_launch(path: Path, overrides: dict) -> list:
         (kind, body), = entry.items()
         if kind in ('arg', 'node'):
             _fields(body, f'{path}: {kind}', ('name',) if kind == 'arg' else ('pkg', 'exec'))
+            _only(body, ATTRIBUTES[kind], f'{path}: {kind} {body.get("name", body.get("exec"))}')
         if kind == 'arg':
             name = body['name']
             if name in overrides:
@@ -115,6 +207,10 @@ def parse_launch(path: Path, overrides: dict) -> list:
                 args[name] = substitute(body['default'], args)
             else:
                 raise LaunchError(f'launch argument {name!r} has no default; pass {name}:=VALUE')
+            choices = body.get('choices')
+            if choices is not None and args[name] not in [str(c) for c in choices]:
+                raise LaunchError(f'launch argument {name!r}: {args[name]!r} is not one of '
+                                  f'{choices}')
         elif kind == 'node':
             nodes.append(_node_spec(body, args))
         else:
@@ -143,9 +239,10 @@ def _node_spec(body: dict, args: dict) -> NodeSpec:
     executable = package_prefix(pkg) / 'lib' / pkg / exe
     if not os.access(executable, os.X_OK):
         raise LaunchError(f'executable {exe!r} of package {pkg!r} not found at {executable}')
-    name = substitute(body.get('name', exe), args)
-    command = [str(executable)] + shlex.split(substitute(body.get('args', ''), args))
-    ros = ['-r', f'__node:={name}']
+    # without a name the node keeps the one its code gives it, as under ros2 launch
+    name = substitute(body['name'], args) if 'name' in body else exe
+    command = [str(executable)] + command_line(body.get('args', ''), args)
+    ros = ['-r', f'__node:={name}'] if 'name' in body else []
     label = name
     if 'namespace' in body:
         # ros2 launch takes a relative namespace from the root; rcl wants it absolute
@@ -156,22 +253,27 @@ def _node_spec(body: dict, args: dict) -> NodeSpec:
         if not isinstance(body.get(key, []), list):
             raise LaunchError(f'node {label}: {key} must be a list, got {body[key]!r}')
     for param in body.get('param', []):
-        _fields(param, f'node {label}: param', () if 'from' in param else ('name', 'value'))
+        where = f'node {label}: param'
+        _fields(param, where, () if 'from' in param else ('name', 'value'))
+        _only(param, {'from'} if 'from' in param else {'name', 'value'},
+              where + (' (from and name are mutually exclusive)' if 'from' in param else ''))
         if 'from' in param:
             params_file = substitute(param['from'], args)
             if not Path(params_file).is_file():
                 raise LaunchError(f'node {name}: parameter file {params_file} does not exist')
             ros += ['--params-file', params_file]
         else:
-            # substitute() gives the value's text, which -p reads as YAML ([1, 2], true, 3.5)
-            ros += ['-p', f"{param['name']}:={substitute(param['value'], args)}"]
+            value = parameter_value(param['value'], args, f"{where} {param['name']}")
+            ros += ['-p', f"{substitute(param['name'], args)}:={value}"]
     for remap in body.get('remap', []):
         _fields(remap, f'node {label}: remap', ('from', 'to'))
+        _only(remap, ATTRIBUTES['remap'], f'node {label}: remap')
         ros += ['-r', f"{substitute(remap['from'], args)}:={substitute(remap['to'], args)}"]
-    ros += shlex.split(substitute(body.get('ros_args', ''), args))
+    ros += command_line(body.get('ros_args', ''), args)
     env = {}
     for e in body.get('env', []):
         _fields(e, f'node {label}: env', ('name', 'value'))
+        _only(e, ATTRIBUTES['env'], f'node {label}: env')
         env[substitute(e['name'], args)] = substitute(e['value'], args)
     return NodeSpec(label, command + ['--ros-args'] + ros, env)
 
