@@ -8,6 +8,8 @@ launch-prefix, output, respawn*, sig*_timeout, shell, emulate_tty, env), ``Actio
 unless) and ``DeclareLaunchArgument.parse`` (name, default, description, choices). Actions are
 parsed strictly there (``expose_action`` asserts every attribute was read: "Unexpected
 attribute(s) found"), so the runner refuses what it does not implement instead of ignoring it.
+Parameter values follow ``launch_ros/utilities/normalize_parameters.py``: a literal string is
+``yaml.dump``-ed (it stays a string), what substitutions make is read as YAML.
 """
 from __future__ import annotations
 
@@ -113,7 +115,8 @@ def test_a_node_without_name_keeps_its_own(installed_workspace, tmp_path):
     ('3', '3'),
     ('true', 'true'),
     ('[1, 2]', '[1, 2]'),
-    ('[a, "$(var rate)"]', '["a", 2.5]'),
+    ('[a, b]', '["a", "b"]'),
+    ('["$(var rate)", "$(var rate)"]', '[2.5, 2.5]'),
     ('world', '"world"'),
 ])
 def test_parameter_values_are_typed_as_launch_ros_types_them(value, text):
