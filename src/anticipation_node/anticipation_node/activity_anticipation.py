@@ -46,6 +46,7 @@ import numpy as np
 
 from .cad120 import AFFORDANCES, FRAME_RATE_HZ, SUB_ACTIVITIES
 from .cad_features import human_configuration, object_type_features, segment_features
+from .checks import check_int, check_weight
 from .gplvm import GPLVM
 from .ppca import PPCA
 from .temporal_crf import TemporalCRF
@@ -62,10 +63,12 @@ class Future:
 
     Attributes
     ----------
-    probability : float
-    sub_activities, affordances : tuple of int
-    durations_s : tuple of float, seconds
-    hand_boxes : (k, 4) float, anticipated human box at the end of each future segment
+    probability : float, in [0, 1]; the futures of one anticipation sum to 1
+    sub_activities, affordances : tuple of k int, labels (``cad120.SUB_ACTIVITIES``,
+        ``cad120.AFFORDANCES`` indices) of the future segments
+    durations_s : tuple of k float, seconds
+    human_boxes : (k, 4) float, normalised image coordinates, anticipated human box at the end
+        of each future segment
     """
 
     probability: float
@@ -104,7 +107,7 @@ class ActivityAnticipator:
     n_samples : int
         Trajectory samples per proposed state.
     latent_weight : float or None
-        Weight of the human terms; ``None`` chooses it on the training videos.
+        Weight of the human terms (>= 0); ``None`` chooses it on the training videos.
     n_active, max_iter : int
         GPLVM active set and L-BFGS iterations.
     crf_C, crf_epochs : float, int
@@ -123,6 +126,17 @@ class ActivityAnticipator:
     calibration : ``"in-sample"`` or ``"cross-fit"``
         How ``latent_weight=None`` is chosen on the training videos (``_calibration_cache``).
     random_state : int or None
+        Seed of the CRF's descent, the GPLVM's active set and the calibration points.
+
+    Attributes
+    ----------
+    crf_ : TemporalCRF, learned on the training videos
+    latent_model_ : GPLVM, PPCA or None (variants without a latent human node)
+    latent_weight_ : float, the weight of the human terms used at anticipation
+    templates_ : (T, 4) int, (video, segment, sub-activity, affordance) of every training segment,
+        the segments futures are sampled from
+    videos_ : list of cad120.Video, the training videos
+    n_videos_ : int, how many
     """
 
     def __init__(self, variant="gplvm", n_components=2, n_beams=8, n_states=4, n_samples=2,
@@ -148,20 +162,37 @@ class ActivityAnticipator:
         self.random_state = random_state
 
     # ------------------------------------------------------------------ learning
-    def fit(self, videos):
-        """Learn from training ``cad120.Video`` objects; returns self."""
+    def _check_params(self):
         if self.variant not in VARIANTS:
             raise ValueError(f"variant: expected one of {VARIANTS}, got {self.variant!r}")
-        if not videos:
-            raise ValueError("videos: expected at least one training video")
         if self.latent_transition not in ("identity", "learned"):
             raise ValueError(f"latent_transition: expected 'identity' or 'learned', got "
                              f"{self.latent_transition!r}")
         if self.calibration not in ("in-sample", "cross-fit"):
             raise ValueError(f"calibration: expected 'in-sample' or 'cross-fit', got "
                              f"{self.calibration!r}")
+        check_int(self, ("n_beams", "n_states", "n_samples", "n_calibration"), 1)
+        check_weight(self, "latent_weight")
+
+    def fit(self, videos):
+        """Learn the CRF, the human model and the human-term weight from training videos.
+
+        Parameters
+        ----------
+        videos : sequence of cad120.Video, training subjects only
+
+        Returns
+        -------
+        self
+        """
+        self._check_params()
+        if not videos:
+            raise ValueError("videos: expected at least one training video")
         rng = np.random.default_rng(self.random_state)
-        self.rng_seed_ = int(rng.integers(2**31))
+        # a draw that once made a seed nothing used; kept so that the seeds drawn below (CRF,
+        # GPLVM, calibration) and with them the reported results stay the same
+        rng.integers(2**31)
+        self.n_videos_ = len(videos)
         if self.variant == "chance":
             return self
         self.object_types_ = tuple(sorted({v.object_type for v in videos})) \
@@ -462,12 +493,13 @@ class ActivityAnticipator:
         -------
         list of Future, most probable first; probabilities sum to 1.
         """
-        if not hasattr(self, "rng_seed_"):
+        if not hasattr(self, "n_videos_"):
             raise RuntimeError("ActivityAnticipator: call fit first")
         if len(observed_segments) == 0:
             raise ValueError("observed_segments: expected at least one observed segment")
-        if not horizon_s > 0:
-            raise ValueError(f"horizon_s: expected > 0 seconds, got {horizon_s}")
+        # an infinite horizon would roll futures out for ever
+        if not (np.isfinite(horizon_s) and horizon_s > 0):
+            raise ValueError(f"horizon_s: expected a finite float > 0 seconds, got {horizon_s}")
         rng = np.random.default_rng(random_state)
         if self.variant == "chance":
             n = int(np.ceil(horizon_s / 1.0))
@@ -483,17 +515,25 @@ def frame_label_distribution(futures, times_s, n_sub=len(SUB_ACTIVITIES),
                              n_aff=len(AFFORDANCES)) -> tuple:
     """Per-frame label distributions implied by the futures.
 
+    A frame at time ``t`` takes the labels of the future segment that covers it (the last one
+    beyond the futures' end), weighted by the future's probability.
+
     Parameters
     ----------
-    futures : list of Future
-    times_s : (m,) float, seconds after the observation
+    futures : list of Future, at least one
+    times_s : (m,) float, seconds after the observation (finite, >= 0)
+    n_sub, n_aff : int, numbers of sub-activity and affordance labels
 
     Returns
     -------
     p_sub : (m, n_sub) float, rows sum to 1
     p_aff : (m, n_aff) float, rows sum to 1
     """
+    if len(futures) == 0:
+        raise ValueError("futures: expected at least one Future (anticipate returned none)")
     times_s = np.asarray(times_s, dtype=np.float64)
+    if times_s.ndim != 1 or not np.all(np.isfinite(times_s)) or np.any(times_s < 0):
+        raise ValueError(f"times_s: expected (m,) finite seconds >= 0, got shape {times_s.shape}")
     p_sub = np.zeros((len(times_s), n_sub))
     p_aff = np.zeros((len(times_s), n_aff))
     for f in futures:

@@ -76,8 +76,10 @@ def segment_features(human_boxes, object_boxes, duration_s) -> np.ndarray:
     if hb.ndim != 2 or hb.shape[1] != 4 or ob.shape != hb.shape or len(hb) == 0:
         raise ValueError(f"human_boxes, object_boxes: expected two (n, 4) arrays, got "
                          f"{hb.shape} and {ob.shape}")
-    if not duration_s > 0:
-        raise ValueError(f"duration_s: expected > 0 seconds, got {duration_s}")
+    if not (np.all(np.isfinite(hb)) and np.all(np.isfinite(ob))):
+        raise ValueError("human_boxes, object_boxes: contain NaN or inf")
+    if not (np.isfinite(duration_s) and duration_s > 0):
+        raise ValueError(f"duration_s: expected finite > 0 seconds, got {duration_s}")
     fh, ch = _track_features(hb, duration_s)
     fo, co = _track_features(ob, duration_s)
     d = np.linalg.norm(ch - co, axis=1)
@@ -94,10 +96,21 @@ def segment_features(human_boxes, object_boxes, duration_s) -> np.ndarray:
 
 
 def human_configuration(human_boxes) -> np.ndarray:
-    """High-dimensional human node ``h`` of a segment, (D_CONFIG,) image units."""
+    """High-dimensional human node ``h`` of a segment.
+
+    Parameters
+    ----------
+    human_boxes : (n, 4) float, n >= 1, normalised image coordinates
+
+    Returns
+    -------
+    (D_CONFIG,) float64, image units: the first box, then each later sample minus the first
+    """
     hb = np.asarray(human_boxes, dtype=np.float64)
     if hb.ndim != 2 or hb.shape[1] != 4 or len(hb) == 0:
         raise ValueError(f"human_boxes: expected (n, 4), got {hb.shape}")
+    if not np.all(np.isfinite(hb)):
+        raise ValueError("human_boxes: contains NaN or inf")
     idx = np.linspace(0, len(hb) - 1, N_CONFIG_SAMPLES).round().astype(int)
     s = hb[idx]
     return np.concatenate([s[0], (s[1:] - s[0]).ravel()])

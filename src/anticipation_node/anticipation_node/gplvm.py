@@ -22,8 +22,9 @@ k-means++ seeding in the (standardised) data space (default; farthest-point samp
 sampling are options). D^2 sampling covers the spread of the data while still drawing most points
 where the data are dense, so the subset keeps the shape of the distribution; pure farthest-point
 sampling picks the extremes first and starves the common poses. The cost per L-BFGS iteration is
-``O(n_active^3)``, independent of N; every one of the N frames is still embedded, through ``g``. This is the "principled subsampling" option of the issue (in the spirit of the
-informative-vector-machine active sets of the sparse GPLVM, Lawrence 2005).
+``O(n_active^3)``, independent of N; every one of the N frames is still embedded, through ``g``.
+This subsampling is in the spirit of the informative-vector-machine active sets of the sparse
+GPLVM (Lawrence 2005).
 """
 from __future__ import annotations
 
@@ -31,16 +32,40 @@ import numpy as np
 from scipy.linalg import cho_factor, cho_solve
 from scipy.optimize import minimize
 
-__all__ = ["GPLVM", "farthest_point_indices", "kmeanspp_indices", "rbf"]
+from .checks import check_fitted, check_matrix, check_vector
+
+__all__ = ["GPLVM", "eq64_log_likelihood", "farthest_point_indices", "kmeanspp_indices", "rbf"]
 
 _JITTER = 1e-8
 
 
 def rbf(a: np.ndarray, b: np.ndarray, gamma: float) -> tuple:
-    """Return ``exp(-gamma/2 ||a_i - b_j||^2)`` and the squared distances, each (len(a), len(b))."""
+    """The RBF kernel of Eq. 6.1 without its scale and noise terms.
+
+    Parameters
+    ----------
+    a : (n, d) float;  b : (m, d) float, same units
+    gamma : float, inverse squared width, 1 / units^2
+
+    Returns
+    -------
+    E : (n, m) float, ``exp(-gamma/2 ||a_i - b_j||^2)``
+    d2 : (n, m) float, the squared distances ``||a_i - b_j||^2``
+    """
+    a, b = np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)
+    if a.ndim != 2 or b.ndim != 2 or a.shape[1] != b.shape[1]:
+        raise ValueError(f"a, b: expected (n, d) and (m, d) float arrays, got shapes {a.shape}, "
+                         f"{b.shape}")
     d2 = (np.sum(a * a, axis=1)[:, None] + np.sum(b * b, axis=1)[None, :] - 2.0 * a @ b.T)
     np.maximum(d2, 0.0, out=d2)
     return np.exp(-0.5 * gamma * d2), d2
+
+
+def _check_sample(data, n):
+    data = check_matrix(data, "data", min_rows=1)
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+        raise ValueError(f"n: expected an int >= 1 rows, got {n!r}")
+    return data
 
 
 def farthest_point_indices(data: np.ndarray, n: int, rng: np.random.Generator) -> np.ndarray:
@@ -48,14 +73,15 @@ def farthest_point_indices(data: np.ndarray, n: int, rng: np.random.Generator) -
 
     Parameters
     ----------
-    data : (N, D) float
-    n : int
+    data : (N, D) float, N >= 1
+    n : int >= 1
     rng : numpy.random.Generator
 
     Returns
     -------
     (min(n, N),) int64, sorted
     """
+    data = _check_sample(data, n)
     N = data.shape[0]
     if n >= N:
         return np.arange(N)
@@ -69,8 +95,14 @@ def farthest_point_indices(data: np.ndarray, n: int, rng: np.random.Generator) -
 
 
 def kmeanspp_indices(data: np.ndarray, n: int, rng: np.random.Generator) -> np.ndarray:
-    """``n`` distinct rows drawn by k-means++ seeding (probability proportional to the squared
-    distance to the rows already drawn; Arthur and Vassilvitskii 2007). Sorted (min(n, N),)."""
+    """Rows drawn by k-means++ seeding (Arthur and Vassilvitskii 2007).
+
+    Each row after the first is drawn with probability proportional to its squared distance
+    to the rows already drawn, so no row is drawn twice while any distance is positive.
+    Arguments as for :func:`farthest_point_indices`; returns sorted distinct indices (m,),
+    m <= min(n, N) (fewer only when the data have fewer than n distinct rows).
+    """
+    data = _check_sample(data, n)
     N = data.shape[0]
     if n >= N:
         return np.arange(N)
@@ -84,14 +116,30 @@ def kmeanspp_indices(data: np.ndarray, n: int, rng: np.random.Generator) -> np.n
     return np.sort(np.unique(chosen))
 
 
-def _check_matrix(h, name: str, d: int | None = None) -> np.ndarray:
-    arr = np.asarray(h, dtype=np.float64)
-    if arr.ndim != 2 or (d is not None and arr.shape[1] != d):
-        want = f"(n, {d})" if d is not None else "(n, D)"
-        raise ValueError(f"{name}: expected {want} float array, got shape {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name}: contains NaN or inf")
-    return arr
+def eq64_log_likelihood(model, X, H) -> np.ndarray:
+    """L(x, h) of Eq. 6.4 for each row pair, under a fitted GPLVM or PPCA.
+
+    ``L = -||h - f(x)||^2 / (2 sigma^2(x)) - D/2 ln sigma^2(x) - 1/2 ||x||^2`` with the model's
+    predictive mean ``f`` and variance ``sigma^2`` (``model.predict``).
+
+    Parameters
+    ----------
+    model : fitted GPLVM or PPCA
+    X : (n, q) float, latent points
+    H : (n, D) float, configurations, data units
+
+    Returns
+    -------
+    (n,) float
+    """
+    mean, var = model.predict(X)
+    X = np.asarray(X, dtype=np.float64)
+    H = check_matrix(H, "H", model.n_features_in_)
+    if len(X) != len(H):
+        raise ValueError(f"X, H: expected the same number of rows, got {len(X)} and {len(H)}")
+    D = H.shape[1]
+    return (-np.sum((H - mean) ** 2, axis=1) / (2 * var) - 0.5 * D * np.log(var)
+            - 0.5 * np.sum(X * X, axis=1))
 
 
 class GPLVM:
@@ -118,6 +166,22 @@ class GPLVM:
         L-BFGS iterations.
     random_state : int or None
         Seed for the active-set selection.
+
+    Attributes
+    ----------
+    mean_ : (D,) float, data units, the mean ``mu`` of the training data
+    active_ : (m,) int, rows of the training data in the active set
+    Y_ : (m, D) float, the centred active configurations (``H_k`` of Eq. 6.1, by column)
+    H_active_ : (m, D) float, the active configurations
+    latent_ : (m, q) float, their latent points
+    alpha_, beta_, gamma_ : float, kernel scale, inverse noise variance and inverse width
+    bc_width_, bc_params_, Kbc_ : back-constraint width (data units), weights ``A`` (m, q) and
+        kernel matrix (m, m); None without back-constraints
+    chol_ : Cholesky factor of ``K`` (``scipy.linalg.cho_factor`` pair)
+    KiY_ : (m, D) float, ``K^-1 Y``
+    Kinv_ : (m, m) float, ``K^-1``
+    nll_ : float, the negative log-posterior at the optimum;  n_iter_ : int, L-BFGS iterations
+    n_features_in_ : int, D
     """
 
     def __init__(self, n_components=2, n_active=300, active_selection="kmeans++",
@@ -142,6 +206,12 @@ class GPLVM:
         if self.back_constraint not in ("kbr", None):
             raise ValueError(f"back_constraint: expected 'kbr' or None, got "
                              f"{self.back_constraint!r}")
+        if not isinstance(self.max_iter, (int, np.integer)) or self.max_iter < 0:
+            raise ValueError(f"max_iter: expected int >= 0 L-BFGS iterations, got "
+                             f"{self.max_iter!r}")
+        if self.bc_width is not None and not (np.isfinite(self.bc_width) and self.bc_width > 0):
+            raise ValueError(f"bc_width: expected None or a finite length > 0 in data units, got "
+                             f"{self.bc_width!r}")
 
     def _unpack(self, theta: np.ndarray):
         m, q = self.Y_.shape[0], self.n_components
@@ -153,7 +223,14 @@ class GPLVM:
     def objective(self, theta: np.ndarray) -> tuple:
         """Negative log-posterior of Sec. 6.2.3 and its gradient w.r.t. ``theta``.
 
-        ``theta = [ln alpha, ln beta, ln gamma, vec(A or X)]`` on the active set.
+        Parameters
+        ----------
+        theta : (3 + m q,) float, ``[ln alpha, ln beta, ln gamma, vec(A or X)]`` on the active set
+
+        Returns
+        -------
+        f : float (inf where ``K`` is not positive definite)
+        grad : (3 + m q,) float
         """
         la, lb, lg, P, X = self._unpack(theta)
         alpha, beta, gamma = np.exp(la), np.exp(lb), np.exp(lg)
@@ -184,15 +261,16 @@ class GPLVM:
 
         Parameters
         ----------
-        H : (N, D) float
-            High-dimensional configurations (e.g. 15 joints x 3 = 45 coordinates, metres).
+        H : (N, D) float, N >= 3
+            High-dimensional configurations (e.g. the 14 torso-relative joints x 3 = 42
+            coordinates of ``skeleton.pose_vectors``, metres).
 
         Returns
         -------
         self
         """
         self._check_params()
-        H = _check_matrix(H, "H")
+        H = check_matrix(H, "H")
         if H.shape[0] < 3:
             raise ValueError(f"H: expected at least 3 rows, got {H.shape[0]}")
         rng = np.random.default_rng(self.random_state)
@@ -242,16 +320,15 @@ class GPLVM:
         self.nll_ = float(res.fun)
         self.n_iter_ = int(res.nit)
         K = self.alpha_ * rbf(X, X, self.gamma_)[0] + (1.0 / self.beta_ + _JITTER) * np.eye(len(X))
-        self._chol = cho_factor(K, lower=True)
-        self.KiY_ = cho_solve(self._chol, self.Y_)
-        self._Kinv = cho_solve(self._chol, np.eye(len(self.latent_)))
+        self.chol_ = cho_factor(K, lower=True)
+        self.KiY_ = cho_solve(self.chol_, self.Y_)
+        self.Kinv_ = cho_solve(self.chol_, np.eye(len(self.latent_)))
         self.n_features_in_ = H.shape[1]
         return self
 
     # ------------------------------------------------------------------ prediction
     def _check_fitted(self):
-        if not hasattr(self, "latent_"):
-            raise RuntimeError("GPLVM: call fit before using the model")
+        check_fitted(self, "latent_")
 
     def predict(self, X):
         """Predictive mean ``f(x)`` and variance ``sigma^2(x)`` of Eq. 6.4.
@@ -266,52 +343,43 @@ class GPLVM:
         var : (n,) float, data units squared (the same for every output dimension)
         """
         self._check_fitted()
-        X = _check_matrix(X, "X", self.n_components)
+        X = check_matrix(X, "X", self.n_components)
         k = self.alpha_ * rbf(X, self.latent_, self.gamma_)[0]
         mean = self.mean_ + k @ self.KiY_
-        v = cho_solve(self._chol, k.T)
+        v = cho_solve(self.chol_, k.T)
         var = self.alpha_ + 1.0 / self.beta_ - np.sum(k.T * v, axis=0)
         return mean, np.maximum(var, 1e-12)
 
     def variance_and_grad(self, x):
-        """``sigma^2(x)`` and its gradient for one latent point ``x`` of shape (q,)."""
-        x = np.asarray(x, dtype=np.float64).reshape(1, -1)
+        """``sigma^2(x)`` (data units squared) and its gradient (q,) at latent point ``x`` (q,)."""
+        self._check_fitted()
+        x = check_vector(x, "x", self.n_components)[None]
         k = self.alpha_ * rbf(x, self.latent_, self.gamma_)[0][0]
-        w = cho_solve(self._chol, k)
+        w = cho_solve(self.chol_, k)
         var = self.alpha_ + 1.0 / self.beta_ - k @ w
         # d sigma^2 / dx = -2 w^T dk/dx, dk_j/dx = -gamma (x - x_j) k_j
         grad = 2.0 * self.gamma_ * ((w * k) @ (x[0] - self.latent_))
         return max(float(var), 1e-12), grad
 
     def log_likelihood(self, X, H):
-        """L(x, h) of Eq. 6.4 for each row pair.
-
-        ``L = -||h - f(x)||^2 / (2 sigma^2(x)) - D/2 ln sigma^2(x) - 1/2 ||x||^2``.
-
-        Returns
-        -------
-        (n,) float
-        """
+        """L(x, h) of Eq. 6.4 for each row pair (:func:`eq64_log_likelihood`), (n,)."""
         self._check_fitted()
-        X = _check_matrix(X, "X", self.n_components)
-        H = _check_matrix(H, "H", self.n_features_in_)
-        if len(X) != len(H):
-            raise ValueError(f"X, H: expected the same number of rows, got {len(X)} and {len(H)}")
-        mean, var = self.predict(X)
-        D = H.shape[1]
-        return (-np.sum((H - mean) ** 2, axis=1) / (2 * var) - 0.5 * D * np.log(var)
-                - 0.5 * np.sum(X * X, axis=1))
+        return eq64_log_likelihood(self, X, H)
 
     def latent_log_density(self, X):
-        """``-D/2 ln sigma^2(x) - 1/2 ||x||^2``, the intensity pictured in Fig. 6.2, shape (n,)."""
+        """``-D/2 ln sigma^2(x) - 1/2 ||x||^2`` (n,) of ``X`` (n, q): the intensity of Fig. 6.2."""
         _, var = self.predict(X)
         X = np.asarray(X, dtype=np.float64)
         return -0.5 * self.n_features_in_ * np.log(var) - 0.5 * np.sum(X * X, axis=1)
 
     def transform(self, H):
-        """The inverse mapping ``x = g(h)`` (back-constraint) for each row, shape (n, q)."""
+        """The inverse mapping ``x = g(h)`` of each row of ``H`` (n, D), data units: (n, q).
+
+        With back-constraints ``g`` is the kernel regression; without, each ``x`` maximises
+        Eq. 6.4 by L-BFGS from the latent point of the nearest active configuration.
+        """
         self._check_fitted()
-        H = _check_matrix(H, "H", self.n_features_in_)
+        H = check_matrix(H, "H", self.n_features_in_)
         if self.back_constraint == "kbr":
             k = rbf(H - self.mean_, self.Y_, 1.0 / self.bc_width_ ** 2)[0]
             return k @ self.bc_params_
@@ -337,9 +405,11 @@ class GPLVM:
         grad : (B, q) float, d sigma^2 / dx
         """
         self._check_fitted()
-        X = np.asarray(X, dtype=np.float64)
+        # shapes only: this is the inner loop of batch_lbfgs, whose line search handles
+        # non-finite values itself
+        X = check_matrix(X, "X", self.n_components, finite=False)
         k = self.alpha_ * rbf(X, self.latent_, self.gamma_)[0]           # (B, m)
-        wk = (k @ self._Kinv) * k
+        wk = (k @ self.Kinv_) * k
         var = self.alpha_ + 1.0 / self.beta_ - np.sum(wk, axis=1)
         grad = 2.0 * self.gamma_ * (X * wk.sum(axis=1)[:, None] - wk @ self.latent_)
         return np.maximum(var, 1e-12), grad
@@ -361,7 +431,7 @@ class GPLVM:
         self._check_fitted()
         if self.back_constraint != "kbr":
             raise RuntimeError("transform_and_vjp_batch needs back_constraint='kbr'")
-        Hc = np.asarray(H, dtype=np.float64) - self.mean_
+        Hc = check_matrix(H, "H", self.n_features_in_, finite=False) - self.mean_
         w2 = self.bc_width_ ** 2
         k = rbf(Hc, self.Y_, 1.0 / w2)[0]                                # (B, m)
         X = k @ self.bc_params_
@@ -374,11 +444,11 @@ class GPLVM:
         return X, vjp
 
     def transform_and_jacobian(self, h):
-        """``g(h)`` of shape (q,) and ``dg/dh`` of shape (q, D) for one configuration."""
+        """``g(h)`` of shape (q,) and ``dg/dh`` of shape (q, D) for one configuration ``h`` (D,)."""
         self._check_fitted()
         if self.back_constraint != "kbr":
             raise RuntimeError("transform_and_jacobian needs back_constraint='kbr'")
-        h = np.asarray(h, dtype=np.float64).reshape(1, -1)
+        h = check_vector(h, "h", self.n_features_in_, finite=False)[None]
         diff = (h - self.mean_) - self.Y_                      # (m, D)
         k = rbf(h - self.mean_, self.Y_, 1.0 / self.bc_width_ ** 2)[0][0]
         x = k @ self.bc_params_
@@ -396,11 +466,29 @@ class GPLVM:
 
     @classmethod
     def from_npz_dict(cls, d) -> "GPLVM":
-        """Rebuild a fitted back-constrained model from ``to_npz_dict`` arrays."""
-        m = cls(n_components=int(np.asarray(d["latent"]).shape[1]), back_constraint="kbr")
+        """Rebuild a fitted back-constrained model from ``to_npz_dict`` arrays.
+
+        Raises
+        ------
+        ValueError
+            Arrays whose shapes do not fit together, or non-finite or non-positive kernel
+            parameters (a corrupt or foreign file).
+        """
+        latent = check_matrix(d["latent"], "latent", min_rows=1)
+        Y = check_matrix(d["Y"], "Y", min_rows=len(latent))
+        if len(Y) != len(latent):
+            raise ValueError(f"Y: expected {len(latent)} rows as latent, got {len(Y)}")
+        check_vector(d["mean"], "mean", Y.shape[1])
+        if np.shape(d["bc_params"]) != latent.shape:
+            raise ValueError(f"bc_params: expected shape {latent.shape} as latent, got "
+                             f"{np.shape(d['bc_params'])}")
+        kernel = check_vector(d["kernel"], "kernel", 3)
+        if not (np.all(kernel > 0) and np.asarray(d["bc_width"]) > 0):
+            raise ValueError("kernel, bc_width: expected alpha, beta, gamma and bc_width > 0")
+        m = cls(n_components=int(latent.shape[1]), back_constraint="kbr")
         m.mean_ = np.asarray(d["mean"], float)
-        m.latent_ = np.asarray(d["latent"], float)
-        m.Y_ = np.asarray(d["Y"], float)
+        m.latent_ = latent
+        m.Y_ = Y
         m.H_active_ = m.Y_ + m.mean_
         m.alpha_, m.beta_, m.gamma_ = (float(v) for v in np.asarray(d["kernel"]))
         m.bc_params_ = np.asarray(d["bc_params"], float)
@@ -408,7 +496,7 @@ class GPLVM:
         m.n_features_in_ = m.Y_.shape[1]
         K = m.alpha_ * rbf(m.latent_, m.latent_, m.gamma_)[0] + (1.0 / m.beta_ + _JITTER) * np.eye(
             len(m.latent_))
-        m._chol = cho_factor(K, lower=True)
-        m.KiY_ = cho_solve(m._chol, m.Y_)
-        m._Kinv = cho_solve(m._chol, np.eye(len(m.latent_)))
+        m.chol_ = cho_factor(K, lower=True)
+        m.KiY_ = cho_solve(m.chol_, m.Y_)
+        m.Kinv_ = cho_solve(m.chol_, np.eye(len(m.latent_)))
         return m

@@ -25,6 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .checks import check_int, check_weight
 from .gplvm import GPLVM
 from .motion_library import RATE_HZ, MotionLibrary, history_descriptor
 from .pose_synthesis import bone_lengths, ik_pose, synthesize_poses
@@ -40,10 +41,16 @@ _WEIGHT_GRID = (0.0, 0.001, 0.003, 0.01, 0.03, 0.1, 0.3, 1.0)
 
 
 def softmax(scores) -> np.ndarray:
-    """Normalised ``exp(scores)``; sums to 1 (uniform if every score is -inf)."""
+    """Normalised ``exp(scores)`` of log-scores (n,), n >= 1; sums to 1.
+
+    A score of -inf gets probability 0 (uniform if every score is -inf); NaN and +inf are
+    refused: counted as -inf they would silently drop the best candidate.
+    """
     s = np.asarray(scores, dtype=np.float64)
     if s.size == 0:
         raise ValueError("scores: expected at least one score")
+    if np.any(np.isnan(s) | (s == np.inf)):
+        raise ValueError("scores: contains NaN or +inf")
     finite = np.isfinite(s)
     if not finite.any():
         return np.full(s.shape, 1.0 / s.size)
@@ -76,6 +83,14 @@ class HandFuture:
     key_roots: np.ndarray
     action_now: int = -1
     action_next: int = -1
+
+
+def _check_horizon(horizon_s, longest_s):
+    """``horizon_s`` (None: ``longest_s``) as a float in (0, longest_s] seconds, or ValueError."""
+    horizon_s = longest_s if horizon_s is None else float(horizon_s)
+    if not 0 < horizon_s <= longest_s + 1e-9:
+        raise ValueError(f"horizon_s: expected (0, {longest_s}] seconds, got {horizon_s}")
+    return horizon_s
 
 
 def _check_history(poses, roots, n_hist):
@@ -126,6 +141,18 @@ class HandTrajectoryAnticipator:
     n_calibration : int
         Training observation points used to choose ``model_weight``.
     random_state : int or None
+        Seed of the active set, the probe windows and the calibration points.
+
+    Attributes
+    ----------
+    library_ : MotionLibrary, the training windows futures are sampled from
+    pose_model_ : GPLVM, PPCA or None, the human model
+    match_scale_ : float, metres, ``s_d`` of the sampling prior
+    transition_var_ : float, variance of the Gaussian transition (Eq. 6.6), latent units squared
+        (metres squared for "highdim" and "none")
+    lib_state_, lib_prev_state_ : (W, q) float, every window's state and the state
+        ``history_s`` before it, in the space of the human model
+    model_weight_ : float, the weight ``w`` used at anticipation
     """
 
     def __init__(self, human_model="gplvm", n_components=2, n_candidates=16, keyframe_s=0.5,
@@ -149,11 +176,36 @@ class HandTrajectoryAnticipator:
         self.random_state = random_state
 
     # ------------------------------------------------------------------ fit
-    def fit(self, sequences):
-        """Learn from a list of ``UniformSequence`` (training subjects only); returns self."""
+    def _check_params(self):
         if self.human_model not in HUMAN_MODELS:
             raise ValueError(f"human_model: expected one of {HUMAN_MODELS}, got "
                              f"{self.human_model!r}")
+        check_int(self, ("n_components", "n_candidates", "n_active", "n_train_poses"), 1)
+        check_int(self, ("max_iter", "pose_iter", "n_calibration"), 0)
+        # a keyframe rounded to zero samples at RATE_HZ makes no step to measure
+        if not (np.isfinite(self.keyframe_s) and round(self.keyframe_s * RATE_HZ) >= 1):
+            raise ValueError(f"keyframe_s: expected >= {0.5 / RATE_HZ:.3f} seconds (one sample at "
+                             f"{RATE_HZ:g} Hz), got {self.keyframe_s!r}")
+        if not (np.isfinite(self.horizon_s) and self.horizon_s > 0
+                and np.isfinite(self.history_s) and self.history_s >= 0):
+            raise ValueError(f"history_s, horizon_s: expected finite seconds, >= 0 and > 0, got "
+                             f"{self.history_s!r}, {self.horizon_s!r}")
+        if not (np.isfinite(self.lam) and self.lam >= 0):
+            raise ValueError(f"lam: expected a finite weight >= 0 in 1/m^2, got {self.lam!r}")
+        check_weight(self, "model_weight")
+
+    def fit(self, sequences):
+        """Learn the motion library, the human model and the weight ``w``.
+
+        Parameters
+        ----------
+        sequences : list of motion_library.UniformSequence, training subjects only
+
+        Returns
+        -------
+        self
+        """
+        self._check_params()
         if not sequences:
             raise ValueError("sequences: expected at least one training sequence")
         rng = np.random.default_rng(self.random_state)
@@ -364,9 +416,7 @@ class HandTrajectoryAnticipator:
         if not hasattr(self, "library_"):
             raise RuntimeError("HandTrajectoryAnticipator: call fit first")
         poses, roots = _check_history(poses, roots, self.library_.n_hist_)
-        horizon_s = self.horizon_s if horizon_s is None else float(horizon_s)
-        if not 0 < horizon_s <= self.horizon_s + 1e-9:
-            raise ValueError(f"horizon_s: expected (0, {self.horizon_s}] seconds, got {horizon_s}")
+        horizon_s = _check_horizon(horizon_s, self.horizon_s)
         if not isinstance(top_k, (int, np.integer)) or top_k < 1:
             raise ValueError(f"top_k: expected int >= 1, got {top_k!r}")
         rng = np.random.default_rng(random_state)
@@ -435,17 +485,31 @@ class NearestNeighbourFuture:
         self.horizon_s = horizon_s
 
     def fit(self, sequences):
-        """Index the training windows; returns self."""
+        """Index the windows of training sequences (list of ``UniformSequence``); returns self."""
         self.library_ = MotionLibrary(history_s=self.history_s, horizon_s=self.horizon_s).fit(
             sequences)
         self.desc_ = np.hstack([self.library_.poses_, self.library_.pose_velocity_])
         return self
 
     def predict(self, poses, roots, horizon_s=None):
-        """World right-hand trajectory (m, 3) at ``RATE_HZ`` after the last observation."""
+        """World right-hand trajectory after the last observation.
+
+        Parameters
+        ----------
+        poses : (n, 42) float, metres, torso-relative configurations at ``RATE_HZ``
+        roots : (n, 3) float, metres, torso positions
+        horizon_s : float, seconds, in (0, fitted ``horizon_s``] (default: the fitted one)
+
+        Returns
+        -------
+        (m, 3) float, metres, at ``RATE_HZ``, m = round(horizon_s * RATE_HZ)
+        """
+        if not hasattr(self, "library_"):
+            raise RuntimeError("NearestNeighbourFuture: call fit first")
         lib = self.library_
         poses, roots = _check_history(poses, roots, lib.n_hist_)
-        nf = int(round(min(horizon_s or self.horizon_s, self.horizon_s) * RATE_HZ))
+        horizon_s = _check_horizon(horizon_s, self.horizon_s)
+        nf = int(round(horizon_s * RATE_HZ))
         q = np.concatenate([poses[-1], poses[-1] - poses[-1 - lib.n_hist_]])
         w = int(np.argmin(np.linalg.norm(self.desc_ - q, axis=1)))
         hand_now = roots[-1] + poses[-1, RIGHT_HAND_SLICE]

@@ -11,7 +11,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .skeleton import pose_vectors, RIGHT_HAND_SLICE
+from .checks import check_matrix, check_vector
+from .skeleton import D_POSE, pose_vectors, RIGHT_HAND_SLICE
 from .trajectory import resample
 
 __all__ = ["RATE_HZ", "UniformSequence", "to_uniform", "MotionLibrary"]
@@ -48,14 +49,28 @@ class UniformSequence:
 
 
 def to_uniform(times, joints, group: int = 0, label_spans=()) -> UniformSequence:
-    """Resample a (n, 15, 3) skeleton sequence stamped ``times`` (s) onto the ``RATE_HZ`` grid.
+    """Resample a skeleton sequence onto the ``RATE_HZ`` grid.
 
-    ``label_spans`` is a sequence of ``(label, t_start_s, t_end_s)``.
+    Parameters
+    ----------
+    times : (n,) float, seconds, strictly increasing, n >= 2
+    joints : (n, 15, 3) float, metres, finite
+    group : int, the subject
+    label_spans : sequence of ``(label, t_start_s, t_end_s)``, action labels by time
+
+    Returns
+    -------
+    UniformSequence
     """
     times = np.asarray(times, dtype=np.float64)
     if times.ndim != 1 or len(times) < 2 or np.any(np.diff(times) <= 0):
         raise ValueError("times: expected (n,) strictly increasing seconds with n >= 2")
     h, root = pose_vectors(joints)
+    if len(h) != len(times):
+        raise ValueError(f"joints: expected ({len(times)}, 15, 3) metres, one skeleton per time, "
+                         f"got {len(h)} skeletons")
+    if not (np.all(np.isfinite(h)) and np.all(np.isfinite(root))):
+        raise ValueError("joints: contains NaN or inf (fill or drop lost joints first)")
     grid = np.arange(times[0], times[-1] + 1e-9, 1.0 / RATE_HZ)
     labels = np.full(len(grid), -1, dtype=np.int64)
     for lab, t0, t1 in label_spans:
@@ -67,8 +82,17 @@ def to_uniform(times, joints, group: int = 0, label_spans=()) -> UniformSequence
 def history_descriptors(poses, anchors, n_hist: int) -> np.ndarray:
     """The skeleton features the CRF's human node sees at each anchor sample of ``poses``: the
     configuration there, its change over the ``n_hist`` samples before, and the right hand's
-    path over those samples relative to where it is at the anchor; (a, 84 + 3 n_hist), metres."""
+    path over those samples relative to where it is at the anchor; (a, 84 + 3 n_hist), metres.
+
+    ``poses`` is (n, 42) metres; every anchor must have ``n_hist`` samples before it
+    (``n_hist <= anchor < n``)."""
+    poses = check_matrix(poses, "poses", D_POSE, units="metres", finite=False)
+    if len(poses) <= n_hist:
+        raise ValueError(f"poses: expected more than n_hist = {n_hist} samples, got {len(poses)}")
     i = np.asarray(anchors, dtype=np.int64)
+    if i.ndim != 1 or (len(i) and (i.min() < n_hist or i.max() >= len(poses))):
+        raise ValueError(f"anchors: expected (a,) sample indices in [{n_hist}, {len(poses)}) "
+                         f"(n_hist samples of history before each), got {anchors!r}")
     hand = poses[:, RIGHT_HAND_SLICE]
     past = hand[i[:, None] + np.arange(-n_hist, 0)] - hand[i][:, None]       # (a, n_hist, 3)
     return np.hstack([poses[i], poses[i] - poses[i - n_hist], past.reshape(len(i), -1)])
@@ -90,6 +114,17 @@ class MotionLibrary:
         Seconds of future stored per window.
     stride : int
         Anchor every ``stride``-th sample.
+
+    Attributes
+    ----------
+    n_hist_, n_future_ : int, samples of history and of future per window
+    descriptors_ : (W, 84 + 3 n_hist) float, metres, the windows' history descriptors
+    anchors_ : (W,) int, row of each window's anchor in the concatenated sequences
+    hands_, roots_ : (N, 3) float, metres, torso-relative right hand and torso of every row
+    poses_ : (W, 42) float, metres, the configuration at each anchor
+    pose_velocity_ : (W, 42) float, metres per ``history_s``
+    groups_ : (W,) int, subjects;  labels_ : (W, 2) int, action at the anchor and mid-future
+    sources_ : list of UniformSequence, the training sequences
     """
 
     def __init__(self, history_s=0.5, horizon_s=3.0, stride=2):
@@ -104,6 +139,13 @@ class MotionLibrary:
         samples after them; the sequences themselves are kept (``sources_``) so that the
         library can be saved compactly and rebuilt (``to_npz_dict``).
         """
+        if isinstance(self.stride, bool) or not isinstance(self.stride, (int, np.integer)) \
+                or self.stride < 1:
+            raise ValueError(f"stride: expected int >= 1 samples, got {self.stride!r}")
+        if not (np.isfinite(self.history_s) and self.history_s >= 0
+                and np.isfinite(self.horizon_s) and self.horizon_s >= 0):
+            raise ValueError(f"history_s, horizon_s: expected finite seconds >= 0, got "
+                             f"{self.history_s!r}, {self.horizon_s!r}")
         nh = int(round(self.history_s * RATE_HZ))
         nf = int(round(self.horizon_s * RATE_HZ))
         desc, anchor, pose, group, vel, lab = [], [], [], [], [], []
@@ -198,7 +240,13 @@ class MotionLibrary:
         return cls(history_s=float(hs), horizon_s=float(hz), stride=int(st)).fit(seqs)
 
     def distances(self, descriptor, exclude_group=None) -> np.ndarray:
-        """Euclidean distance of a history descriptor to every window (inf for excluded)."""
+        """Euclidean distance (W,) metres of a history descriptor to each window (inf: excluded).
+
+        ``descriptor`` is (84 + 3 n_hist,) metres (``history_descriptor``); ``exclude_group``
+        a subject whose windows are excluded.
+        """
+        descriptor = check_vector(descriptor, "descriptor", self.descriptors_.shape[1],
+                                  units="metres")
         d = np.linalg.norm(self.descriptors_ - descriptor, axis=1)
         if exclude_group is not None:
             d = np.where(self.groups_ == exclude_group, np.inf, d)

@@ -18,7 +18,8 @@ from __future__ import annotations
 import numpy as np
 from scipy.optimize import minimize
 
-from .skeleton import NON_ROOT, N_JOINTS, RIGHT_ARM
+from .checks import check_matrix, check_vector
+from .skeleton import D_POSE, NON_ROOT, N_JOINTS, RIGHT_ARM
 
 __all__ = ["BONES", "bone_lengths", "two_link_ik", "ik_pose", "synthesize_pose",
            "synthesize_poses", "eq69_objective", "eq69_objective_batch", "batch_lbfgs"]
@@ -38,8 +39,9 @@ def _bones(H):
 
 
 def bone_lengths(H) -> np.ndarray:
-    """Lengths (B, 14) of the ``BONES`` of configurations ``H`` (B, 42), metres."""
-    return np.linalg.norm(_bones(np.atleast_2d(H)), axis=2)
+    """Lengths (B, 14) of the ``BONES`` of configurations ``H`` (B, 42) or (42,), metres."""
+    H = check_matrix(np.atleast_2d(H), "H", D_POSE, units="metres")
+    return np.linalg.norm(_bones(H), axis=2)
 
 
 def _bone_penalty(H, lengths, lam):
@@ -64,7 +66,9 @@ def two_link_ik(shoulder, elbow, hand, target) -> tuple:
     -------
     elbow, hand : (3,) float64, metres
     """
-    s, e, w, t = (np.asarray(v, dtype=np.float64) for v in (shoulder, elbow, hand, target))
+    s, e, w, t = (check_vector(v, name, 3, units="metres")
+                  for v, name in ((shoulder, "shoulder"), (elbow, "elbow"), (hand, "hand"),
+                                  (target, "target")))
     l1, l2 = np.linalg.norm(e - s), np.linalg.norm(w - e)
     d = t - s
     dist = np.linalg.norm(d)
@@ -95,8 +99,15 @@ def ik_pose(h, target, arm=RIGHT_ARM) -> np.ndarray:
     h : (D,) float, metres (torso-relative configuration)
     target : (3,) float, metres, torso-relative hand target
     arm : tuple of three slices (shoulder, elbow, hand) into ``h``
+
+    Returns
+    -------
+    (D,) float64, metres
     """
     h0 = np.array(h, dtype=np.float64)
+    if h0.ndim != 1 or any(a.stop > len(h0) for a in arm):
+        raise ValueError(f"h: expected a (D,) configuration in metres holding the arm's joints "
+                         f"(D >= {max(a.stop for a in arm)}), got shape {h0.shape}")
     sh, el, ha = arm
     e, w = two_link_ik(h0[sh], h0[el], h0[ha], target)
     h0[el], h0[ha] = e, w
@@ -104,7 +115,13 @@ def ik_pose(h, target, arm=RIGHT_ARM) -> np.ndarray:
 
 
 def eq69_objective(h, model, target, hand, lam):
-    """Value and gradient of Eq. 6.9 for one configuration ``h`` (D,)."""
+    """Value and gradient (D,) of Eq. 6.9 for one configuration ``h`` (D,), metres.
+
+    ``model`` has ``transform_and_jacobian`` and ``variance_and_grad`` (GPLVM, PPCA),
+    ``target`` (3,) metres is ``l*``, ``hand`` the slice of ``h`` holding ``l(h)``, ``lam``
+    (1/m^2) the target weight. The inputs are not checked: this is the inner loop of L-BFGS,
+    and :func:`synthesize_pose` checks them once.
+    """
     x, J = model.transform_and_jacobian(h)
     var, gvar = model.variance_and_grad(x)
     D = h.shape[0]
@@ -140,6 +157,8 @@ def synthesize_pose(model, h_start, target, hand=RIGHT_ARM[2], lam=2000.0, max_i
     target = np.asarray(target, dtype=np.float64)
     if target.shape != (3,) or not np.all(np.isfinite(target)):
         raise ValueError(f"target: expected finite (3,) metres, got {target.shape}")
+    h_start = check_vector(h_start, "h_start", getattr(model, "n_features_in_", np.size(h_start)),
+                           units="metres")
     h0 = ik_pose(h_start, target)
     res = minimize(eq69_objective, h0, args=(model, target, hand, lam), jac=True,
                    method="L-BFGS-B", options={"maxiter": int(max_iter)})
@@ -160,6 +179,13 @@ def eq69_objective_batch(H, model, targets, hand, lam, lengths=None):
     lengths : (B, 14) float or None, metres
         If given, the configuration must keep these bone lengths (``BONES``): the penalty
         ``lam sum_b (|bone_b(h)| - length_b)^2`` is added, with the same weight as the target.
+
+    Returns
+    -------
+    f : (B,) float;  G : (B, D) float, 1/metres
+
+    The inputs are not checked (the inner loop of :func:`batch_lbfgs`; :func:`synthesize_poses`
+    checks them once).
     """
     X, vjp = model.transform_and_vjp_batch(H)
     var, gvar = model.variance_and_grad_batch(X)
@@ -195,6 +221,10 @@ def batch_lbfgs(fun, X0, max_iter=30, memory=10, gtol=1e-5, ftol=2.2e-9, max_bac
     f : (B,) float
     """
     X = np.array(X0, dtype=np.float64)
+    if X.ndim != 2:
+        raise ValueError(f"X0: expected (B, n) float starting points, got shape {X.shape}")
+    if isinstance(memory, bool) or not isinstance(memory, (int, np.integer)) or memory < 1:
+        raise ValueError(f"memory: expected int >= 1 curvature pairs, got {memory!r}")
     B, n = X.shape
     every = np.arange(B)
     f, G = fun(X, every)
@@ -277,16 +307,20 @@ def synthesize_poses(model, H_start, targets, hand=RIGHT_ARM[2], lam=2000.0, max
     H : (B, D) float64, metres
     X : (B, q) float64, latent points ``g(h)``
     """
-    H_start = np.asarray(H_start, dtype=np.float64)
+    H_start = check_matrix(H_start, "H_start", getattr(model, "n_features_in_", None),
+                           units="metres")
     targets = np.asarray(targets, dtype=np.float64)
-    if H_start.ndim != 2:
-        raise ValueError(f"H_start: expected (B, D) metres, got {H_start.shape}")
     if targets.shape != (len(H_start), 3) or not np.all(np.isfinite(targets)):
         raise ValueError(f"targets: expected finite ({len(H_start)}, 3) metres, got "
                          f"{targets.shape}")
-    H0 = np.stack([ik_pose(h, t) for h, t in zip(H_start, targets)])
     if lengths is not None:
-        lengths = np.broadcast_to(np.asarray(lengths, dtype=np.float64), (len(H0), len(BONES)))
+        lengths = np.asarray(lengths, dtype=np.float64)
+        shapes = ((len(BONES),), (len(H_start), len(BONES)))
+        if lengths.shape not in shapes or not np.all(np.isfinite(lengths)):
+            raise ValueError(f"lengths: expected finite {shapes[0]} or {shapes[1]} metres, got "
+                             f"shape {lengths.shape}")
+        lengths = np.broadcast_to(lengths, (len(H_start), len(BONES)))
+    H0 = np.stack([ik_pose(h, t) for h, t in zip(H_start, targets)])
 
     def fun(Hb, rows):
         return eq69_objective_batch(Hb, model, targets[rows], hand, lam,

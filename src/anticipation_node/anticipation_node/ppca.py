@@ -11,6 +11,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from .checks import check_fitted, check_matrix, check_vector
+from .gplvm import eq64_log_likelihood
+
 __all__ = ["PPCA"]
 
 
@@ -20,19 +23,34 @@ class PPCA:
     Parameters
     ----------
     n_components : int
-        Latent dimension q.
+        Latent dimension q (1 <= q < D).
+
+    Attributes
+    ----------
+    mean_ : (D,) float, data units, the mean ``mu``
+    components_ : (D, q) float, the loadings ``W``
+    noise_variance_ : float, data units squared, ``sigma^2``
+    projection_ : (q, D) float, the posterior mean map ``M^-1 W^T``, ``M = W^T W + sigma^2 I``
+    latent_ : (N, q) float, the training configurations' posterior means
+    n_features_in_ : int, D
     """
 
     def __init__(self, n_components=2):
         self.n_components = n_components
 
     def fit(self, H, y=None):
-        """Fit on configurations ``H`` of shape (N, D); returns self."""
-        H = np.asarray(H, dtype=np.float64)
-        if H.ndim != 2 or H.shape[0] < 2:
-            raise ValueError(f"H: expected (N, D) float array with N >= 2, got {H.shape}")
-        if not np.all(np.isfinite(H)):
-            raise ValueError("H: contains NaN or inf")
+        """Closed-form maximum-likelihood fit (Tipping and Bishop 1999).
+
+        Parameters
+        ----------
+        H : (N, D) float, N >= 2, configurations in data units (e.g. metres)
+        y : ignored
+
+        Returns
+        -------
+        self
+        """
+        H = check_matrix(H, "H", min_rows=2)
         q = self.n_components
         if not isinstance(q, (int, np.integer)) or not 1 <= q < H.shape[1]:
             raise ValueError(f"n_components: expected int in [1, {H.shape[1] - 1}], got {q!r}")
@@ -43,52 +61,74 @@ class PPCA:
         self.noise_variance_ = max(float(np.mean(lam[q:])), 1e-12)
         self.components_ = U[:, :q] * np.sqrt(np.maximum(lam[:q] - self.noise_variance_, 0.0))
         M = self.components_.T @ self.components_ + self.noise_variance_ * np.eye(q)
-        self._proj = np.linalg.solve(M, self.components_.T)          # (q, D) posterior mean map
+        self.projection_ = np.linalg.solve(M, self.components_.T)
         self.n_features_in_ = H.shape[1]
         self.latent_ = self.transform(H)
         return self
 
     def transform(self, H):
-        """Posterior mean ``E[x | h] = M^-1 W^T (h - mu)``, shape (n, q)."""
-        H = np.asarray(H, dtype=np.float64)
-        if H.ndim != 2 or H.shape[1] != self.n_features_in_:
-            raise ValueError(f"H: expected (n, {self.n_features_in_}), got {H.shape}")
-        return (H - self.mean_) @ self._proj.T
+        """Posterior mean ``E[x | h] = M^-1 W^T (h - mu)``.
+
+        Parameters
+        ----------
+        H : (n, D) float, data units
+
+        Returns
+        -------
+        (n, q) float
+        """
+        check_fitted(self, "projection_")
+        H = check_matrix(H, "H", self.n_features_in_)
+        return (H - self.mean_) @ self.projection_.T
 
     def transform_and_jacobian(self, h):
-        """``g(h)`` of shape (q,) and its (constant) Jacobian of shape (q, D)."""
-        h = np.asarray(h, dtype=np.float64).reshape(1, -1)
-        return self.transform(h)[0], self._proj
+        """``g(h)`` of shape (q,) and its (constant) Jacobian of shape (q, D) for ``h`` (D,)."""
+        check_fitted(self, "projection_")
+        h = check_vector(h, "h", self.n_features_in_)
+        return self.transform(h[None])[0], self.projection_
 
     def transform_and_vjp_batch(self, H):
         """``g(h)`` (B, q) for the rows of ``H`` (B, D) and ``vjp(GX) = GX @ dg/dh`` (B, D)."""
-        return self.transform(H), lambda GX: GX @ self._proj
+        return self.transform(H), lambda GX: GX @ self.projection_
 
     def variance_and_grad_batch(self, X):
         """``sigma^2`` (B,) and zero gradients (B, q) for the rows of ``X`` (B, q)."""
+        check_fitted(self, "projection_")
+        X = check_matrix(X, "X", self.n_components, finite=False)
         n = len(X)
         return np.full(n, self.noise_variance_), np.zeros((n, self.n_components))
 
     def predict(self, X):
-        """Mean ``W x + mu`` (n, D) and the constant variance ``sigma^2`` (n,)."""
-        X = np.asarray(X, dtype=np.float64)
-        if X.ndim != 2 or X.shape[1] != self.n_components:
-            raise ValueError(f"X: expected (n, {self.n_components}), got {X.shape}")
+        """Mean ``W x + mu`` and the constant variance ``sigma^2``.
+
+        Parameters
+        ----------
+        X : (n, q) float, latent points
+
+        Returns
+        -------
+        mean : (n, D) float, data units
+        var : (n,) float, data units squared
+        """
+        check_fitted(self, "projection_")
+        X = check_matrix(X, "X", self.n_components)
         return self.mean_ + X @ self.components_.T, np.full(len(X), self.noise_variance_)
 
     def variance_and_grad(self, x):
-        """``sigma^2`` and a zero gradient (the linear model's variance does not depend on x)."""
+        """``sigma^2`` and a zero gradient (q,): the linear model's variance is the same."""
+        check_fitted(self, "projection_")
+        check_vector(x, "x", self.n_components, finite=False)
         return self.noise_variance_, np.zeros(self.n_components)
 
     def log_likelihood(self, X, H):
-        """Eq. 6.4 with the PPCA mean and variance, shape (n,)."""
-        mean, var = self.predict(X)
-        H = np.asarray(H, dtype=np.float64)
-        D = H.shape[1]
-        return (-np.sum((H - mean) ** 2, axis=1) / (2 * var) - 0.5 * D * np.log(var)
-                - 0.5 * np.sum(np.asarray(X) ** 2, axis=1))
+        """L(x, h) of Eq. 6.4 with the PPCA mean and variance for each row pair, (n,).
+
+        ``X`` (n, q) latent points, ``H`` (n, D) configurations (:func:`gplvm.eq64_log_likelihood`).
+        """
+        return eq64_log_likelihood(self, X, H)
 
     def latent_log_density(self, X):
-        """``-D/2 ln sigma^2 - 1/2 ||x||^2`` (Fig. 6.4 counterpart of Fig. 6.2), shape (n,)."""
-        X = np.asarray(X, dtype=np.float64)
+        """``-D/2 ln sigma^2 - 1/2 ||x||^2`` (n,) of ``X`` (n, q), as pictured in Fig. 6.4."""
+        check_fitted(self, "projection_")
+        X = check_matrix(X, "X", self.n_components)
         return -0.5 * self.n_features_in_ * np.log(self.noise_variance_) - 0.5 * np.sum(X * X, 1)

@@ -54,9 +54,18 @@ def pose_vectors(joints) -> tuple:
 
 
 def joints_from_pose(h, root) -> np.ndarray:
-    """Inverse of ``pose_vectors``: (n, 42) and (n, 3) -> (n, 15, 3) metres."""
-    h = np.asarray(h, dtype=np.float64).reshape(-1, D_POSE)
-    root = np.asarray(root, dtype=np.float64).reshape(-1, 3)
+    """Inverse of ``pose_vectors``: (n, 42) and (n, 3) -> (n, 15, 3) metres.
+
+    A single configuration (42,) with its root (3,) gives (1, 15, 3).
+    """
+    h = np.asarray(h, dtype=np.float64)
+    root = np.asarray(root, dtype=np.float64)
+    if h.shape[-1:] != (D_POSE,) or h.ndim > 2 or root.shape[-1:] != (3,) or root.ndim > 2:
+        raise ValueError(f"h, root: expected (n, {D_POSE}) and (n, 3) metres, got {h.shape}, "
+                         f"{root.shape}")
+    h, root = h.reshape(-1, D_POSE), root.reshape(-1, 3)
+    if len(h) != len(root):
+        raise ValueError(f"h, root: expected the same number of rows, got {len(h)} and {len(root)}")
     out = np.empty((len(h), N_JOINTS, 3))
     out[:, TORSO] = root
     out[:, list(NON_ROOT)] = h.reshape(-1, len(NON_ROOT), 3) + root[:, None, :]

@@ -38,6 +38,8 @@ from __future__ import annotations
 import numpy as np
 from scipy.special import logsumexp
 
+from .checks import check_fitted, check_matrix, check_vector
+
 __all__ = ["TemporalCRF"]
 
 
@@ -47,13 +49,27 @@ class TemporalCRF:
     Parameters
     ----------
     n_sub_activities, n_affordances : int
-    C : float
+        Numbers of labels; labels are indices ``0 .. n - 1``.
+    C : float > 0
         Inverse regularisation: ``lambda = 1 / (C * n_sequences)``.
-    n_epochs : int
+    n_epochs : int >= 1
+        Passes of stochastic subgradient descent over the sequences.
     history_order : int
         1: the anticipatory transition sees the current state; 2: also the previous one.
     random_state : int or None
         Seed of the sequence order of stochastic descent.
+
+    Attributes
+    ----------
+    states_ : (S, 2) int, the (sub-activity, affordance) pairs seen in training; a state is a row
+    feature_mean_, feature_scale_ : (F,) float, standardisation of the segment features
+    weights_ : list of (W_A (A, F), W_O (O, F), W_AO (A, O), T_A (A, A), T_O (O, O)), the
+        averaged detection weights
+    next_weights_ : (N (S, S), V (S, F)), the anticipatory transition
+    history_weights_ : (M (S + 1, S), P (k, S)), its second-order terms (zeros for order 1)
+    pair_index_ : dict (previous state, state) -> row of ``P``;  pair_table_ : (S + 1, S) int,
+        the same as a table (-1: a pair never seen)
+    n_features_in_ : int, F
     """
 
     def __init__(self, n_sub_activities=11, n_affordances=13, C=1.0, n_epochs=40,
@@ -127,6 +143,10 @@ class TemporalCRF:
             raise ValueError("sequences: expected at least one labelled sequence")
         if self.history_order not in (1, 2):
             raise ValueError(f"history_order: expected 1 or 2, got {self.history_order!r}")
+        if not (np.isfinite(self.C) and self.C > 0):
+            raise ValueError(f"C: expected a finite float > 0, got {self.C!r}")
+        if not isinstance(self.n_epochs, (int, np.integer)) or self.n_epochs < 1:
+            raise ValueError(f"n_epochs: expected int >= 1, got {self.n_epochs!r}")
         F = None
         for phi, a, o in sequences:
             phi = np.asarray(phi)
@@ -136,6 +156,12 @@ class TemporalCRF:
             if F is not None and phi.shape[1] != F:
                 raise ValueError("sequences: all phi must have the same number of features")
             F = phi.shape[1]
+            if not np.all(np.isfinite(phi)):
+                raise ValueError("sequences: phi contains NaN or inf")
+            if not (np.issubdtype(np.asarray(a).dtype, np.integer)
+                    and np.issubdtype(np.asarray(o).dtype, np.integer)):
+                raise ValueError(f"sequences: expected integer labels, got "
+                                 f"{np.asarray(a).dtype} and {np.asarray(o).dtype}")
             if np.max(a) >= self.n_sub_activities or np.max(o) >= self.n_affordances \
                     or np.min(a) < 0 or np.min(o) < 0:
                 raise ValueError("sequences: label index out of range")
@@ -239,11 +265,9 @@ class TemporalCRF:
         self.history_weights_ = (avg[2] / step, avg[3] / step)
 
     # -------------------------------------------------------------- inference
-    def _check_phi(self, phi):
-        phi = np.asarray(phi, dtype=np.float64)
-        if phi.ndim != 2 or phi.shape[1] != self.n_features_in_:
-            raise ValueError(f"phi: expected (n, {self.n_features_in_}), got {phi.shape}")
-        return phi
+    def _check_phi(self, phi, name="phi"):
+        check_fitted(self, "weights_")
+        return check_matrix(phi, name, self.n_features_in_, min_rows=1)
 
     def predict(self, phi) -> tuple:
         """MAP labels ``(sub_activities (n,), affordances (n,))`` of observed segments."""
@@ -276,9 +300,17 @@ class TemporalCRF:
         prev_state : int or None
             With ``history_order=2``: the (inferred) state of the segment before the current
             one, ``start_state`` if there is none; ``None`` leaves the history terms out.
+
+        Returns
+        -------
+        (S,) float, unnormalised log-weights (rows of ``states_``)
         """
+        check_fitted(self, "next_weights_")
         N, V = self.next_weights_
-        score = np.asarray(log_belief)[:, None] + N
+        log_belief = check_vector(log_belief, "log_belief", len(self.states_), finite=False)
+        if np.any(np.isnan(log_belief)):
+            raise ValueError("log_belief: contains NaN")
+        score = log_belief[:, None] + N
         if self.history_order == 2 and prev_state is not None:
             M, P = self.history_weights_
             prev_state = int(prev_state)
@@ -288,10 +320,11 @@ class TemporalCRF:
             rows = np.where(k[:, None] >= 0, P[np.maximum(k, 0)] if len(P) else 0.0, 0.0)
             score = score + M[prev_state][None, :] + rows
         if phi_last is not None:
+            phi_last = check_vector(phi_last, "phi_last", self.n_features_in_)
             score = score + (V @ self._standardise(phi_last))[None, :]
         m = score.max(axis=0)
         return m + np.log(np.sum(np.exp(score - m), axis=0))
 
     def state_scores(self, phi_next) -> np.ndarray:
-        """Unary log-potentials of candidate next segments with features ``phi_next`` (n, F)."""
-        return self.unary(self._standardise(self._check_phi(phi_next)))
+        """Unary log-potentials (n, S) of candidate next segments, features ``phi_next`` (n, F)."""
+        return self.unary(self._standardise(self._check_phi(phi_next, "phi_next")))
