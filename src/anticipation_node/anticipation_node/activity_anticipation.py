@@ -41,6 +41,7 @@ the human model that tells the variants apart):
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -76,6 +77,24 @@ class Future:
     affordances: tuple
     durations_s: tuple
     human_boxes: np.ndarray
+
+
+class _Beam(NamedTuple):
+    """A future being rolled out: its score and the state of its last segment (``_rollout``)."""
+
+    log_score: float            # sum of the scores of the future segments so far
+    belief: np.ndarray          # (S,) log-belief over the state of the last segment
+    human_box: np.ndarray       # (4,) human box at the end of the last segment
+    object_box: np.ndarray      # (4,) object box there
+    h: np.ndarray               # (D_CONFIG,) human configuration of the last segment
+    elapsed_s: float            # seconds covered by the future segments
+    sub_activities: tuple       # labels of the future segments
+    affordances: tuple
+    durations_s: tuple
+    human_boxes: tuple          # human box at the end of each future segment
+    phi: np.ndarray             # features of the last segment
+    state: int                  # its MAP state (row of ``TemporalCRF.states_``)
+    prev_state: int             # the state of the segment before it
 
 
 def _lse(x):
@@ -311,11 +330,17 @@ class ActivityAnticipator:
         return cand
 
     def _expand(self, beam, rng, allowed, context, obj):
-        """Sampled next segments of one beam: (crf score, human score, state, hb, ob, dur, phi)."""
+        """Sampled next segments of one ``_Beam``.
+
+        Returns ``None`` if no training segment can be sampled, else ``(crf score (n,), human
+        score (n,), inferred state (n,), log-posterior over states (n, S), generated segments,
+        their human configurations (n, D_CONFIG))``; a generated segment is ``(proposed state,
+        human boxes, object boxes, duration s, features, template index)``.
+        """
         crf = self.crf_
-        lp, belief, hb_end, ob_end, h_prev = beam[:5]
-        phi_last, cur_state, prev_state = beam[10], beam[11], beam[12]
-        prior = crf.next_state_prior(belief, phi_last, prev_state=prev_state)
+        hb_end, ob_end, h_prev = beam.human_box, beam.object_box, beam.h
+        cur_state = beam.state
+        prior = crf.next_state_prior(beam.belief, beam.phi, prev_state=beam.prev_state)
         log_q = prior - _lse(prior)                   # proposal over next states
         gen = []
         for s in np.argsort(-prior)[: self.n_states]:
@@ -404,7 +429,7 @@ class ActivityAnticipator:
                 crf_score, _, best, _, gen, Hs = out
                 ids = [full_index[(inside[int(sub.templates_[k, 0])], int(sub.templates_[k, 1]))]
                        for *_, k in gen]
-                human = self._human_scores(Hs, beam[4], ids)
+                human = self._human_scores(Hs, beam.h, ids)
                 cache.append((crf_score, human, sub.crf_.states_[best],
                               v.segments[t].sub_activity, v.segments[t].affordance))
         return cache
@@ -426,15 +451,14 @@ class ActivityAnticipator:
         return best_w
 
     def _initial_beam(self, observed, context):
-        """(log score, belief, human box, object box, h, elapsed s, sub-activities,
-        affordances, durations, human boxes, phi, current MAP state, previous MAP state)."""
+        """The ``_Beam`` of the observed segments: nothing anticipated yet."""
         phi = _observed(observed, context)
         last = observed[-1]
         path = self.crf_.map_states(phi)
         prev = int(path[-2]) if len(path) > 1 else self.crf_.start_state
-        return (0.0, self.crf_.forward(phi), last.human_boxes[-1], last.object_boxes[-1],
-                human_configuration(last.human_boxes), 0.0, (), (), (), (), phi[-1],
-                int(path[-1]), prev)
+        return _Beam(0.0, self.crf_.forward(phi), last.human_boxes[-1], last.object_boxes[-1],
+                     human_configuration(last.human_boxes), 0.0, (), (), (), (), phi[-1],
+                     int(path[-1]), prev)
 
     def _rollout(self, observed, horizon_s, weight, rng, object_type=None, exclude_video=None):
         crf = self.crf_
@@ -453,27 +477,28 @@ class ActivityAnticipator:
                     continue
                 crf_score, human, best, log_post, gen, Hs = out
                 score = crf_score + weight * human if weight else crf_score
-                lp, elapsed, A, O, Dur, HB = beam[0], beam[5], beam[6], beam[7], beam[8], beam[9]
                 for i, (s, hb, ob, dur, f, _) in enumerate(gen):
                     a, o = crf.states_[best[i]]
-                    expanded.append((lp + score[i], log_post[i], hb[-1], ob[-1], Hs[i],
-                                     elapsed + dur, A + (int(a),), O + (int(o),),
-                                     Dur + (dur,), HB + (hb[-1],), f, int(best[i]),
-                                     beam[11]))
-            expanded.sort(key=lambda b: -b[0])
+                    expanded.append(_Beam(
+                        beam.log_score + score[i], log_post[i], hb[-1], ob[-1], Hs[i],
+                        beam.elapsed_s + dur, beam.sub_activities + (int(a),),
+                        beam.affordances + (int(o),), beam.durations_s + (dur,),
+                        beam.human_boxes + (hb[-1],), f, int(best[i]), beam.state))
+            expanded.sort(key=lambda b: -b.log_score)
             beams = []
             for b in expanded[: self.n_beams]:
-                (done if b[5] >= horizon_s else beams).append(b)
+                (done if b.elapsed_s >= horizon_s else beams).append(b)
             if len(done) >= self.n_beams:
                 break
-        done.sort(key=lambda b: -b[0])
+        done.sort(key=lambda b: -b.log_score)
         done = done[: self.n_beams]
         if not done:
             return []
-        lps = np.array([b[0] for b in done])
+        lps = np.array([b.log_score for b in done])
         p = np.exp(lps - _lse(lps))
-        return [Future(probability=float(pi), sub_activities=b[6], affordances=b[7],
-                       durations_s=b[8], human_boxes=np.asarray(b[9]))
+        return [Future(probability=float(pi), sub_activities=b.sub_activities,
+                       affordances=b.affordances, durations_s=b.durations_s,
+                       human_boxes=np.asarray(b.human_boxes))
                 for pi, b in zip(p, done)]
 
     def anticipate(self, observed_segments, horizon_s=3.0, random_state=None, object_type=None):

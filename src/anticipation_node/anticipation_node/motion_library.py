@@ -166,13 +166,15 @@ class MotionLibrary:
             raise ValueError("sequences: no sequence is longer than history_s + horizon_s")
         self.n_hist_, self.n_future_ = nh, nf
         self.descriptors_ = np.concatenate(desc)
-        self.anchors_ = np.concatenate(anchor)           # (W,) row of the window's frame in
+        # anchors_ index the rows of hands_ and roots_, every frame of every sequence, so that
+        # futures() reads what followed an anchor without copying it per window
+        self.anchors_ = np.concatenate(anchor)
         self.hands_ = np.concatenate([s.poses[:, RIGHT_HAND_SLICE] for s in sequences])
-        self.roots_ = np.concatenate([s.roots for s in sequences])   # ... these (N, 3) metres
-        self.poses_ = np.concatenate(pose)               # (W, 42)
-        self.pose_velocity_ = np.concatenate(vel)        # (W, 42), per history_s
+        self.roots_ = np.concatenate([s.roots for s in sequences])
+        self.poses_ = np.concatenate(pose)
+        self.pose_velocity_ = np.concatenate(vel)
         self.groups_ = np.concatenate(group)
-        self.labels_ = np.concatenate(lab).astype(np.int64)  # (W, 2): action now, mid-future
+        self.labels_ = np.concatenate(lab).astype(np.int64)
         self.sources_ = list(sequences)
         return self
 

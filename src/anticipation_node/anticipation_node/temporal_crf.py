@@ -212,12 +212,13 @@ class TemporalCRF:
         """Max-margin next-state model (multiclass hinge with Hamming-style margin)."""
         S, F = len(self.states_), data[0][0].shape[1]
         start = S
-        pairs = [(phi[t], y[t - 1] if t > 0 else start, y[t], y[t + 1])
-                 for phi, y in data for t in range(len(y) - 1)]
+        # (features of t, state of t - 1 or start, state of t, state of t + 1)
+        transitions = [(phi[t], y[t - 1] if t > 0 else start, y[t], y[t + 1])
+                       for phi, y in data for t in range(len(y) - 1)]
         second = self.history_order == 2
         self.pair_index_ = {}
         if second:
-            for _, sp, s0, _ in pairs:
+            for _, sp, s0, _ in transitions:
                 self.pair_index_.setdefault((int(sp), int(s0)), len(self.pair_index_))
         # pair_table_[prev, current]: row of P, -1 for pairs never seen in training
         self.pair_table_ = np.full((S + 1, S), -1, dtype=np.int64)
@@ -230,23 +231,23 @@ class TemporalCRF:
         W = [N, V, M, P]
         avg = [np.zeros_like(w) for w in W]
         sa, so = self.states_[:, 0], self.states_[:, 1]
-        if not pairs:
+        if not transitions:
             self.next_weights_ = (N, V)
             self.history_weights_ = (M, P)
             return
-        lam_n = lam * len(data) / len(pairs)
+        lam_n = lam * len(data) / len(transitions)
         step = 0
         for _ in range(int(self.n_epochs)):
-            for i in rng.permutation(len(pairs)):
+            for i in rng.permutation(len(transitions)):
                 step += 1
-                phi, sp, s0, s1 = pairs[i]
+                phi, sp, s0, s1 = transitions[i]
                 pk = self.pair_index_.get((int(sp), int(s0)))
                 loss = 0.5 * ((sa != sa[s1]).astype(float) + (so != so[s1]).astype(float))
                 score = N[s0] + V @ phi + loss
                 if second:
                     score = score + M[sp] + P[pk]
                 yhat = int(np.argmax(score))
-                eta = 1.0 / (lam_n * (step + 10 * len(pairs)))
+                eta = 1.0 / (lam_n * (step + 10 * len(transitions)))
                 for w in W:
                     w *= (1.0 - eta * lam_n)
                 if yhat != s1:
