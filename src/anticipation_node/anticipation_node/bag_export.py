@@ -1,10 +1,11 @@
 """Write UTKinect skeleton sequences into a rosbag2 bag of SkeletonFrame messages.
 
 The bag (MCAP storage, as Jazzy's ``ros2 bag`` writes) is built with the pure-Python
-``rosbags`` library; the SkeletonFrame definition is read from ``src/scene_interfaces/msg``,
-so no ROS installation is needed to write it. One topic, ``/skeleton_frames``; every sequence is
-one ``person_id``; stamps are the Kinect frame times (``frame / 30`` s) after ``--start-time``,
-sequences one after another. Bags go to ``bags/`` (git-ignored), e.g.::
+``rosbags`` library; the SkeletonFrame definition is read from the installed scene_interfaces
+(``share/scene_interfaces/msg`` on ``AMENT_PREFIX_PATH``), else from ``src/scene_interfaces/msg``
+of the source tree, so no ROS installation is needed to write it. One topic,
+``/skeleton_frames``; every sequence is one ``person_id``; stamps are the Kinect frame times
+(``frame / 30`` s) after ``--start-time``, sequences one after another. Bags go to ``bags/`` (git-ignored), e.g.::
 
     python -m anticipation_node.bag_export --out bags/utkinect_s01 --sequences s01_e01
 
@@ -14,6 +15,7 @@ and are replayed into the node with the workspace's bag tool
 from __future__ import annotations
 
 import argparse
+import os
 from pathlib import Path
 
 import numpy as np
@@ -32,12 +34,25 @@ MSGTYPE = "scene_interfaces/msg/SkeletonFrame"
 
 
 def _interfaces_dir() -> Path:
+    """The folder of scene_interfaces' ``.msg`` files: the installed package's, else the source's.
+
+    An installed workspace (``colcon build``, sourced) has them in
+    ``<prefix>/share/scene_interfaces/msg`` of a prefix on ``AMENT_PREFIX_PATH`` (as
+    ``ros2_ws/tools/bag.py`` reads them); a source checkout run without an install has them in
+    ``src/scene_interfaces/msg`` above this file.
+    """
+    for prefix in os.environ.get("AMENT_PREFIX_PATH", "").split(os.pathsep):
+        cand = Path(prefix) / "share" / "scene_interfaces" / "msg"
+        if prefix and cand.is_dir():
+            return cand
     here = Path(__file__).resolve()
     for parent in here.parents:
         cand = parent / "src" / "scene_interfaces" / "msg"
         if cand.is_dir():
             return cand
-    raise FileNotFoundError("scene_interfaces/msg not found above " + str(here))
+    raise FileNotFoundError("scene_interfaces/msg: not in share/scene_interfaces/msg of any "
+                            "AMENT_PREFIX_PATH prefix (source the workspace's install) nor in "
+                            "src/scene_interfaces/msg above " + str(here))
 
 
 def skeleton_typestore(msg_dir=None):

@@ -33,3 +33,16 @@ def test_the_command_refuses_an_existing_bag_in_one_line(tmp_path, capsys):
         main(["--out", str(tmp_path / "bag"), "--data-dir", str(tmp_path)])
     assert exit_info.value.code == 2
     assert "exists; remove it or choose another bag directory" in capsys.readouterr().err
+
+
+def test_definitions_come_from_the_installed_package_first(tmp_path, monkeypatch):
+    """An installed workspace (no source tree) has SkeletonFrame.msg under share/ of a prefix."""
+    from anticipation_node import bag_export
+    msg_dir = tmp_path / 'share' / 'scene_interfaces' / 'msg'
+    msg_dir.mkdir(parents=True)
+    source = bag_export._interfaces_dir()
+    (msg_dir / 'SkeletonFrame.msg').write_text((source / 'SkeletonFrame.msg').read_text())
+    monkeypatch.setenv('AMENT_PREFIX_PATH', str(tmp_path))
+    assert bag_export._interfaces_dir() == msg_dir
+    monkeypatch.setenv('AMENT_PREFIX_PATH', str(tmp_path / 'elsewhere'))
+    assert bag_export._interfaces_dir().parts[-3:] == ('src', 'scene_interfaces', 'msg')

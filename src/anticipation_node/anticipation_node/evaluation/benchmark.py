@@ -67,6 +67,18 @@ def model_load(repeats, path=None):
     return import_s, np.asarray(load_s)
 
 
+def _node_config() -> Path:
+    """The node's parameter file: the installed package's share/ copy, else the source tree's."""
+    from ament_index_python.packages import PackageNotFoundError, get_package_share_directory
+    try:
+        installed = Path(get_package_share_directory("anticipation_node"))
+    except PackageNotFoundError:
+        installed = None
+    if installed is not None and (installed / "config" / "anticipation_node.yaml").is_file():
+        return installed / "config" / "anticipation_node.yaml"
+    return Path(__file__).resolve().parents[2] / "config" / "anticipation_node.yaml"
+
+
 def node_startup(data_dir, repeats, horizon_s=3.0):
     """Seconds from launching ``anticipation_node`` (shipped model) to its first good answer.
 
@@ -98,7 +110,7 @@ def node_startup(data_dir, repeats, horizon_s=3.0):
     request = Anticipate.Request(history=[arrays_to_frame(a, b, person_id="p")
                                           for a, b in zip(t - t[0], J)],
                                  horizon_s=float(horizon_s), top_k=3, seed=0)
-    config = Path(__file__).resolve().parents[2] / "config" / "anticipation_node.yaml"
+    config = _node_config()
     out = []
     rclpy.init()
     try:
