@@ -437,7 +437,7 @@ class HandTrajectoryAnticipator:
               "n_active", "max_iter", "pose_iter", "n_train_poses", "n_calibration", "keep_bones")
 
     def save(self, path):
-        """Write the fitted GP-LCRF hand model to an ``.npz`` file (no pickles).
+        """Write the fitted GP-LCRF hand model to the ``.npz`` file ``path`` (no pickles).
 
         The GPLVM, the scalars and the latent states of the library windows are stored exactly;
         the motion library as its training sequences to 0.1 mm (``MotionLibrary.to_npz_dict``),
@@ -454,7 +454,13 @@ class HandTrajectoryAnticipator:
 
     @classmethod
     def load(cls, path) -> "HandTrajectoryAnticipator":
-        """Read a model written by ``save``."""
+        """Read a model written by ``save`` from ``path`` (``allow_pickle=False``).
+
+        Raises
+        ------
+        ValueError
+            Arrays that do not fit together (``GPLVM.from_npz_dict``, the library states).
+        """
         with np.load(path, allow_pickle=False) as z:
             d = {k: z[k] for k in z.files}
         hyper = dict(zip(cls._HYPER, d["hyper"].tolist()))
@@ -478,6 +484,11 @@ class NearestNeighbourFuture:
 
     The window descriptor is the 42-D configuration and its change over the matched history
     (84-D, metres); the anticipated hand is the current hand plus the neighbour's displacement.
+
+    Parameters
+    ----------
+    history_s, horizon_s : float, seconds
+        Matched history and longest anticipation.
     """
 
     def __init__(self, history_s=0.5, horizon_s=3.0):

@@ -144,7 +144,10 @@ class ColumnIndex:
         return col, inside, col * 100.0 + (points[..., 2] - self.z_lo)
 
     def highest_below(self, points):
-        """Height (m) of the highest area point at or below each point in its column; NaN if none."""
+        """Height (m) of the highest area point at or below each point in its column; NaN if none.
+
+        ``points`` is (..., 3) metres; the result has shape ``points.shape[:-1]``.
+        """
         col, inside, q = self._query(points)
         idx = np.searchsorted(self.keys, q, side='right') - 1
         k = self.keys[np.clip(idx, 0, None)]
@@ -152,7 +155,10 @@ class ColumnIndex:
         return np.where(same, k - col * 100.0 + self.z_lo, np.nan)
 
     def lowest_above(self, points):
-        """Height (m) of the lowest area point above each point in its column; NaN if none."""
+        """Height (m) of the lowest area point above each point in its column; NaN if none.
+
+        ``points`` is (..., 3) metres; the result has shape ``points.shape[:-1]``.
+        """
         col, inside, q = self._query(points)
         idx = np.searchsorted(self.keys, q, side='right')
         k = self.keys[np.clip(idx, 0, len(self.keys) - 1)]

@@ -98,7 +98,7 @@ class PlacementModel:
         return X @ self.coef.T + self.intercept
 
     def score(self, X):
-        """One score per row: the margin for one task, :func:`vote` for several."""
+        """Scores (n,) of feature rows ``X`` (n, p): the margin for one task, :func:`vote` for several."""
         s = self.task_scores(X)
         return s[:, 0] if s.shape[1] == 1 else vote(s)
 
@@ -164,6 +164,15 @@ class RankSettings:
     ``max_object_points`` bounds the object cloud: every sampled candidate
     moves all its points, so memory grows as ``n_candidates`` times its size
     (400,000 points took 19 s for 50 candidates).
+
+    Attributes
+    ----------
+    n_candidates : int, candidates sampled per request
+    reject_colliding : bool, drop candidates that start in collision (below)
+    max_object_size, max_area_size : float, metres, largest extent of the object and area clouds
+    max_object_points : int, largest object cloud
+    max_area_points : int, largest area cloud after a 1 cm voxel grid
+    candidates, features, collision_models : the sub-settings
 
     ``reject_colliding`` drops the sampled candidates whose start pose penetrates
     the area's collision model built from its cloud

@@ -123,7 +123,7 @@ def smoothed_hinge(margins, mu):
 
 
 def soft_threshold(v, t):
-    """Proximal operator of ``t ||v||_1``."""
+    """Proximal operator of ``t ||v||_1``: ``v`` (any shape) shrunk towards 0 by ``t >= 0``."""
     return np.sign(v) * np.maximum(np.abs(v) - t, 0.0)
 
 
@@ -147,7 +147,7 @@ def project_l1_columns(v, radius):
 
 
 def prox_l1_inf(v, t):
-    """Proximal operator of ``t sum_j max_i |v_ij|`` (the ||.||_{1,inf} norm of Eq. 7.3)."""
+    """Proximal operator of ``t sum_j max_i |v_ij|`` (the ||.||_{1,inf} norm of Eq. 7.3) at ``v`` (r, p)."""
     return v - project_l1_columns(v, t)
 
 
