@@ -63,8 +63,15 @@ def run_node(make_node, name, num_threads=2, args=None):
     except ExternalShutdownException:
         sys.exit(1)
     finally:
-        if executor is not None:
-            executor.shutdown()
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+        try:
+            if executor is not None:
+                executor.shutdown()
+            if node is not None:
+                node.destroy_node()
+        except KeyboardInterrupt:
+            # The SIGINT that ended the spin can reach Python only now, once the executor has
+            # returned (rclpy's handler shut the context down first): it is the same stop
+            # request, not an error, so no traceback.
+            pass
+        finally:
+            rclpy.try_shutdown()

@@ -43,6 +43,12 @@ class Interrupted(Node):
         super().destroy_node()
 
 
+class LateInterrupt(Interrupted):
+    def destroy_node(self):
+        super().destroy_node()
+        raise KeyboardInterrupt   # the stop signal reaching Python only after the spin
+
+
 run_node({case}, '{name}', args=['prog', '--ros-args', '--log-level', '{level}'])
 print('after: ok' if not rclpy.ok() else 'after: still initialised', flush=True)
 '''
@@ -87,4 +93,17 @@ def test_ctrl_c_destroys_the_node_and_shuts_rclpy_down():
     finally:
         process.kill()
     assert process.returncode == 0, stderr
+    assert stdout.split() == ['destroyed', 'after:', 'ok'], stdout
+
+
+def test_a_stop_signal_arriving_during_the_clean_up_gives_no_traceback():
+    process = _start('LateInterrupt')
+    try:
+        assert process.stdout.readline().strip() == 'spinning'
+        process.send_signal(signal.SIGINT)
+        stdout, stderr = process.communicate(timeout=30)
+    finally:
+        process.kill()
+    assert process.returncode == 0, stderr
+    assert 'Traceback' not in stderr, stderr
     assert stdout.split() == ['destroyed', 'after:', 'ok'], stdout
