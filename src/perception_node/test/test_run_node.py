@@ -84,20 +84,10 @@ def test_a_bug_at_start_up_keeps_its_traceback():
     assert 'Traceback' in done.stderr and 'RuntimeError: a bug' in done.stderr
 
 
-def test_ctrl_c_destroys_the_node_and_shuts_rclpy_down():
-    process = _start('Interrupted')
-    try:
-        assert process.stdout.readline().strip() == 'spinning'
-        process.send_signal(signal.SIGINT)
-        stdout, stderr = process.communicate(timeout=30)
-    finally:
-        process.kill()
-    assert process.returncode == 0, stderr
-    assert stdout.split() == ['destroyed', 'after:', 'ok'], stdout
-
-
-def test_a_stop_signal_arriving_during_the_clean_up_gives_no_traceback():
-    process = _start('LateInterrupt')
+@pytest.mark.parametrize('case', ['Interrupted', 'LateInterrupt'])
+def test_ctrl_c_destroys_the_node_and_shuts_rclpy_down(case):
+    """LateInterrupt: the SIGINT reaching Python only during the clean-up is no traceback."""
+    process = _start(case)
     try:
         assert process.stdout.readline().strip() == 'spinning'
         process.send_signal(signal.SIGINT)
