@@ -29,6 +29,8 @@ BONES = ((0, 1), (1, 2), (1, 3), (3, 4), (4, 11), (1, 5), (5, 6), (6, 12), (2, 7
          (8, 13), (2, 9), (9, 10), (10, 14))
 _PARENT = np.array([b[0] for b in BONES])
 _CHILD = np.array([b[1] for b in BONES])
+_PARENT.setflags(write=False)   # module-level tables: read-only, not state
+_CHILD.setflags(write=False)
 
 
 def _bones(H):

@@ -25,6 +25,7 @@ exact for rotations by multiples of ``2 pi / hull_directions``.
 """
 
 from dataclasses import dataclass
+from types import MappingProxyType
 
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError
@@ -36,7 +37,8 @@ from placing_node.views import voxel_downsample
 CONTACT = slice(0, 12)
 CAGING = slice(12, 49)
 HISTOGRAM = slice(49, 145)
-GROUPS = {'contact': CONTACT, 'caging': CAGING, 'histogram': HISTOGRAM}
+# read-only: a program that edited the shared table would change every later reader's groups
+GROUPS = MappingProxyType({'contact': CONTACT, 'caging': CAGING, 'histogram': HISTOGRAM})
 
 
 @dataclass(frozen=True)

@@ -162,3 +162,9 @@ def test_the_stability_checker_refuses_nan_and_non_rotations():
             checker.colliding(2.0 * rot, trans)
         stable, colliding = checker.check(rot, trans)  # and it still serves a good request
         assert stable.shape == colliding.shape == (1,)
+
+
+def test_the_feature_groups_table_is_read_only():
+    with pytest.raises(TypeError):
+        features.GROUPS['contact'] = slice(0, 1)
+    assert dict(features.GROUPS, all=slice(None))['caging'] == features.CAGING
