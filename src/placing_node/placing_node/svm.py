@@ -326,6 +326,9 @@ def _costs(y, C, class_weight):
 class LinearSVM:
     """Soft-margin linear SVM of Eq. 7.2, ``min 1/2 ||theta||^2 + C sum xi``.
 
+    The margin is ``y (theta . phi + b)``: the thesis writes ``theta . phi - b``, the same
+    model with the bias negated.
+
     Parameters
     ----------
     C : float, cost of a unit of slack
