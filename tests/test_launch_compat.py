@@ -118,6 +118,10 @@ def test_a_node_without_name_keeps_its_own(installed_workspace, tmp_path):
     ('[a, b]', '["a", "b"]'),
     ('["$(var rate)", "$(var rate)"]', '[2.5, 2.5]'),
     ('world', '"world"'),
+    ('.inf', '.inf'),               # a YAML float: launch_ros passes it on (the node refuses it)
+    ('-.inf', '-.inf'),
+    ('.nan', '.nan'),
+    ('[.inf, 1.0]', '[.inf, 1.0]'),
 ])
 def test_parameter_values_are_typed_as_launch_ros_types_them(value, text):
     parsed = yaml.safe_load(f'v: {value}')['v']
@@ -128,13 +132,15 @@ def test_rcl_reads_the_parameter_texts_with_those_types():
     probe = (
         'import rclpy\n'
         'from rclpy.node import Node\n'
-        'rclpy.init(args=["--ros-args", "-p", \'a:="2.0"\', "-p", "b:=2.5", "-p", \'c:=["x", "y"]\'])\n'
+        'rclpy.init(args=["--ros-args", "-p", \'a:="2.0"\', "-p", "b:=2.5", "-p", \'c:=["x", "y"]\',\n'
+        '                 "-p", "d:=-.inf", "-p", "e:=.nan"])\n'
         'n = Node("probe", automatically_declare_parameters_from_overrides=True)\n'
-        'print([type(n.get_parameter(k).value).__name__ for k in "abc"])\n'
+        'print([type(n.get_parameter(k).value).__name__ for k in "abcde"], n.get_parameter("d").value)\n'
         'n.destroy_node(); rclpy.shutdown()\n')
     result = subprocess.run([sys.executable, '-c', probe], capture_output=True, text=True,
                             timeout=60)
-    assert result.stdout.strip().splitlines()[-1:] == ["['str', 'float', 'list']"], result.stderr
+    assert result.stdout.strip().splitlines()[-1:] == [
+        "['str', 'float', 'list', 'float', 'float'] -inf"], result.stderr
 
 
 @pytest.mark.parametrize('text, words', [

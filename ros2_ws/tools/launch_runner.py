@@ -149,7 +149,7 @@ def parameter_value(value, args: dict, where: str) -> str:
 
     launch_ros keeps a literal string a string (``"2.0"`` is the string 2.0) and reads what
     substitutions make as YAML (``$(var rate)`` with rate 2.0 is the double 2.0); a YAML
-    number or boolean stays one. rcl reads the ``-p`` text as YAML.
+    number or boolean stays one (``.inf`` and ``.nan`` too). rcl reads the ``-p`` text as YAML.
     """
     if isinstance(value, list):
         return '[' + ', '.join(parameter_value(v, args, where) for v in value) + ']'
@@ -157,8 +157,12 @@ def parameter_value(value, args: dict, where: str) -> str:
         return 'true' if value else 'false'
     if isinstance(value, int):
         return str(value)
-    if isinstance(value, float) and math.isfinite(value):
-        return repr(value)
+    if isinstance(value, float):
+        if math.isfinite(value):
+            return repr(value)
+        # YAML's .inf/.nan, as launch_ros writes them (yaml.dump): the node's own check then
+        # answers, naming the parameter, instead of the runner refusing a number
+        return '.nan' if math.isnan(value) else ('.inf' if value > 0 else '-.inf')
     if isinstance(value, str):
         if _SUBSTITUTION.search(value):
             return substitute(value, args)
