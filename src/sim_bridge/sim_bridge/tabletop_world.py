@@ -167,9 +167,12 @@ class TabletopWorld:
         if not ((lo <= eye[:2]) & (eye[:2] <= hi)).all():
             raise CameraPoseError(f'camera at {where} is outside the tabletop demo room (x '
                                   f'{lo[0]:.2f} to {hi[0]:.2f} m, y {lo[1]:.2f} to {hi[1]:.2f} m)')
-        if not CAMERA_CLEARANCE_M <= eye[2] <= WALL_HEIGHT_M - CAMERA_CLEARANCE_M:
+        z_lo, z_hi = CAMERA_CLEARANCE_M, WALL_HEIGHT_M - CAMERA_CLEARANCE_M
+        if not z_lo <= eye[2] <= z_hi:
+            # the accepted heights, not the walls' 0-2.5 m: a camera 3 cm high is refused too
             raise CameraPoseError(f'camera at {where} is not between the floor and the top of '
-                                  f'the walls (0-{WALL_HEIGHT_M} m) of the tabletop demo room')
+                                  f'the walls of the tabletop demo room (z {z_lo:.2f} to '
+                                  f'{z_hi:.2f} m)')
         for name, box_lo, box_hi in self._solid_boxes:
             if ((box_lo <= eye) & (eye <= box_hi)).all():
                 raise CameraPoseError(f'camera at {where} is inside the {name} of the tabletop '

@@ -43,6 +43,9 @@ def test_the_default_view_is_an_accepted_camera_pose():
     ((0.0, 2.5, 1.5), 'outside the tabletop demo room'),        # behind the wall at y = 2.2
     ((0.0, 0.0, -0.5), 'not between the floor and the top of the walls'),
     ((0.0, 0.0, 4.0), 'not between the floor and the top of the walls'),
+    # within the walls' 0-2.5 m, closer than the clearance: the message gives the accepted range
+    ((0.0, 0.0, 0.03), r'not between the floor and the top of the walls of the tabletop demo '
+                       r'room \(z 0.05 to 2.45 m\)'),
     ((2.0, 0.0, 0.73), 'inside the tableTop'),
     ((2.0, 0.15, 0.8), 'inside the mug'),
     ((2.55, 0.3, 0.3), 'inside the tableLeg'),
