@@ -29,14 +29,17 @@ def check_cloud(points, name, min_points=4):
     return points
 
 
-def check_poses(rotations, translations, min_poses=0, tolerance=1e-6):
+def check_poses(rotations, translations, min_poses=0, tolerance=1e-5):
     """Return placements as float64 arrays (n, 3, 3) and (n, 3), or raise :class:`PlacingInputError`.
 
     A placement takes an object-frame point ``o`` to ``R o + t``.  Rejects
     wrong shapes, fewer than ``min_poses`` placements, non-finite values and
     matrices that are not proper rotations (``R^T R = I`` and ``det R = +1``
     within ``tolerance``): a scaled or reflected matrix would silently
-    stretch or mirror the object.
+    stretch or mirror the object.  The default leaves room for rotations that
+    went through float32 (an axis-angle turned into a matrix in float32 arithmetic
+    is off by up to 1.3e-6, a product of 20 such rotations by 2.3e-6); 1e-5 of
+    stretch moves a point of a 0.3 m object by 3 micrometres.
 
     Parameters
     ----------
@@ -62,9 +65,14 @@ def check_poses(rotations, translations, min_poses=0, tolerance=1e-6):
         raise PlacingInputError(f'rotations: expected {min_poses} or more placements, got {len(rotations)}')
     if not (np.all(np.isfinite(rotations)) and np.all(np.isfinite(translations))):
         raise PlacingInputError('rotations, translations: contain NaN or infinite values')
-    gram = np.einsum('nji,njk->nik', rotations, rotations)
-    if len(rotations) and (np.abs(gram - np.eye(3)).max() > tolerance
-                           or np.abs(np.linalg.det(rotations) - 1.0).max() > tolerance):
-        raise PlacingInputError('rotations: expected proper rotation matrices (R^T R = I, det R = +1), '
-                                'got a scaled, sheared or reflected matrix')
+    if len(rotations):
+        gram = np.abs(np.einsum('nji,njk->nik', rotations, rotations) - np.eye(3)).max(axis=(1, 2))
+        det = np.linalg.det(rotations)
+        bad = np.flatnonzero((gram > tolerance) | (np.abs(det - 1.0) > tolerance))
+        if len(bad):
+            i = bad[0]
+            raise PlacingInputError(
+                f'rotations: expected proper rotation matrices (R^T R = I, det R = +1 within '
+                f'{tolerance:g}), got {len(bad)} of {len(rotations)} scaled, sheared or reflected '
+                f'(first: placement {i}, |R^T R - I| {gram[i]:.2g}, det R {det[i]:.6g})')
     return rotations, translations

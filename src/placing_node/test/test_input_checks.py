@@ -38,6 +38,43 @@ def test_check_poses_refuses_shapes_nan_and_non_rotations():
         check_poses(rot[:0], trans[:0], min_poses=1)
 
 
+def test_check_poses_names_the_first_bad_placement_and_how_far_off_it_is():
+    rot, trans = _poses(3)
+    rot[1] *= 1.001
+    rot[2] = np.diag([1.0, 1.0, -1.0])
+    with pytest.raises(PlacingInputError, match=r'within 1e-05\), got 2 of 3 scaled, sheared or '
+                                                r'reflected \(first: placement 1, \|R\^T R - I\| '
+                                                r'0.002, det R 1.003'):
+        check_poses(rot, trans)
+
+
+def _float32_matrices(quaternions):
+    """The textbook quaternion-to-matrix formula in float32 arithmetic, as a float32 client."""
+    x, y, z, w = np.asarray(quaternions, np.float32).T
+    one, two = np.float32(1), np.float32(2)
+    return np.stack([one - two * (y * y + z * z), two * (x * y - z * w), two * (x * z + y * w),
+                     two * (x * y + z * w), one - two * (x * x + z * z), two * (y * z - x * w),
+                     two * (x * z - y * w), two * (y * z + x * w), one - two * (x * x + y * y)],
+                    axis=-1).reshape(-1, 3, 3)
+
+
+def test_check_poses_accepts_rotations_that_went_through_float32():
+    # at the former tolerance of 1e-6, 23 of these 50,000 were refused (up to 1.3e-6 off), and
+    # 60 of their products with a float32 area rotation
+    from scipy.spatial.transform import Rotation
+    rng = np.random.default_rng(1)
+    axis = rng.normal(size=(50000, 3)).astype(np.float32)
+    axis /= np.linalg.norm(axis, axis=1, keepdims=True)
+    half = rng.uniform(0, 2 * np.pi, 50000).astype(np.float32) / np.float32(2)
+    rot = _float32_matrices(np.column_stack([axis * np.sin(half)[:, None], np.cos(half)]))
+    area = _float32_matrices(Rotation.random(50000, random_state=rng).as_quat())
+    for r in (rot, np.einsum('nij,njk->nik', area, rot)):
+        out, _ = check_poses(r, np.zeros((len(r), 3), np.float32), min_poses=1)
+        assert out.dtype == np.float64 and out.shape == r.shape
+    with pytest.raises(PlacingInputError, match='proper rotation'):
+        check_poses(1.0001 * rot[:5], np.zeros((5, 3)))
+
+
 def test_features_refuse_no_placement_and_settings_that_divide_by_zero():
     rot, trans = _poses()
     with pytest.raises(PlacingInputError, match='1 or more placements'):
