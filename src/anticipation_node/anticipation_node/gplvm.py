@@ -483,8 +483,12 @@ class GPLVM:
             raise ValueError(f"bc_params: expected shape {latent.shape} as latent, got "
                              f"{np.shape(d['bc_params'])}")
         kernel = check_vector(d["kernel"], "kernel", 3)
-        if not (np.all(kernel > 0) and np.asarray(d["bc_width"]) > 0):
-            raise ValueError("kernel, bc_width: expected alpha, beta, gamma and bc_width > 0")
+        bc_width = np.asarray(d["bc_width"], dtype=np.float64)
+        # a (k,) bc_width raised numpy's "truth value of an array is ambiguous"; inf passed
+        if not (np.all(kernel > 0) and bc_width.shape == () and 0 < bc_width < np.inf):
+            raise ValueError(f"kernel, bc_width: expected alpha, beta, gamma > 0 and one finite "
+                             f"bc_width > 0 (latent units), got kernel {kernel.tolist()}, "
+                             f"bc_width {bc_width.tolist()}")
         m = cls(n_components=int(latent.shape[1]), back_constraint="kbr")
         m.mean_ = np.asarray(d["mean"], float)
         m.latent_ = latent
@@ -492,7 +496,7 @@ class GPLVM:
         m.H_active_ = m.Y_ + m.mean_
         m.alpha_, m.beta_, m.gamma_ = (float(v) for v in np.asarray(d["kernel"]))
         m.bc_params_ = np.asarray(d["bc_params"], float)
-        m.bc_width_ = float(np.asarray(d["bc_width"]))
+        m.bc_width_ = float(bc_width)
         m.n_features_in_ = m.Y_.shape[1]
         K = m.alpha_ * rbf(m.latent_, m.latent_, m.gamma_)[0] + (1.0 / m.beta_ + _JITTER) * np.eye(
             len(m.latent_))

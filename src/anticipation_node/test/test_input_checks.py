@@ -1,4 +1,6 @@
 """Bad input to the anticipation algorithms is refused where it enters, naming the argument."""
+import re
+
 import numpy as np
 import pytest
 
@@ -69,6 +71,12 @@ def test_gplvm_from_npz_dict_refuses_arrays_that_do_not_fit(models):
         GPLVM.from_npz_dict({**d, "bc_params": d["bc_params"][:-1]})
     with pytest.raises(ValueError, match="kernel"):
         GPLVM.from_npz_dict({**d, "kernel": -d["kernel"]})
+    # the message says what was read; a vector or an infinite width is refused the same way
+    for width in (np.array([1.0, 2.0]), np.array(np.inf), np.array(0.0)):
+        with pytest.raises(ValueError, match=r"one finite bc_width > 0 \(latent units\), got "
+                                             r"kernel \[.*\], bc_width "
+                                             + re.escape(str(width.tolist()))):
+            GPLVM.from_npz_dict({**d, "bc_width": width})
 
 
 @pytest.fixture(scope="module")
