@@ -66,8 +66,9 @@ _PARAMETERS = {
     'frame_id': ('world', 'Frame of the clouds and poses (z up; a tf2 frame name: not empty, '
                           'no leading "/").'),
     'camera_eye': ([float(v) for v in DEFAULT_CAMERA_EYE],
-                   'Camera position [x, y, z], metres, world frame; at start-up, in the tabletop '
-                   'demo room (inside its walls, 0.05-2.45 m high, not in the table).'),
+                   'Camera position [x, y, z], metres, world frame; at start-up, the tabletop '
+                   'demo room\'s camera (inside its walls, 0.05-2.45 m high, not in the table; '
+                   'a start-up scene is shown from its own view instead).'),
     'camera_target': ([float(v) for v in DEFAULT_CAMERA_TARGET],
                       'Point the camera looks at [x, y, z], metres, world frame.'),
     'noise': (True, 'Apply the Kinect depth noise and disparity quantisation.'),
@@ -144,10 +145,22 @@ class SimBridgeNode(Node):
         self.config = SimBridgeConfig(**values)
 
         self._frames = 0
-        self._sim = Simulator(self.config.camera_eye, self.config.camera_target,
-                              noise=self.config.noise, seed=self.config.seed,
-                              textures=self.config.textures)
+        c = self.config
+        # With a start-up scene the camera goes to a view of that room and the parameters are
+        # set to it: camera_eye/camera_target are the demo room's camera, checked there, only
+        # when the node stays in it (a camera of the office was refused as 'outside the
+        # tabletop demo room')
+        start_scene = bool(c.scene_file or c.room_type)
+        eye, target = ((DEFAULT_CAMERA_EYE, DEFAULT_CAMERA_TARGET) if start_scene
+                       else (c.camera_eye, c.camera_target))
+        self._sim = Simulator(eye, target, noise=c.noise, seed=c.seed, textures=c.textures)
         self._load_start_scene()
+        if start_scene and not np.allclose([c.camera_eye, c.camera_target],
+                                           [DEFAULT_CAMERA_EYE, DEFAULT_CAMERA_TARGET]):
+            self.get_logger().warning(
+                f'camera_eye/camera_target {list(c.camera_eye)}/{list(c.camera_target)} not used: '
+                f'they are the start camera of the tabletop demo room; {self._sim.scene_id} is '
+                f'shown from its own view (move the camera with set_camera_pose)')
         self._cloud_pub = self.create_publisher(PointCloud2, 'camera/depth/points',
                                                 qos_profile_sensor_data)
         self._rgb_pub = self.create_publisher(Image, 'camera/color/image_raw', qos_profile_sensor_data)
@@ -189,6 +202,7 @@ class SimBridgeNode(Node):
         except _BAD_INPUT as exc:
             self.get_logger().error(f'start-up scene refused, showing the tabletop demo: '
                                     f'{_error_text(exc)}')
+            self._sync_camera_parameters()  # its default camera (the parameters' was not used)
             return
         self.get_logger().info(message)
         self._sync_camera_parameters()

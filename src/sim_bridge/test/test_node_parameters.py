@@ -87,3 +87,29 @@ def test_a_bad_start_camera_or_frame_is_refused_at_start_up_naming_it(param, mat
             node_module.SimBridgeNode()
     finally:
         rclpy.shutdown()
+
+
+@pytest.mark.parametrize('room_type', ['office', 'attic'])
+def test_a_start_up_scene_starts_whatever_the_demo_room_camera(room_type):
+    # camera_eye/camera_target are the demo room's start camera; with room_type the room is
+    # shown from its own view, yet a camera outside the demo room ended the start-up with
+    # 'camera at (3.50, 1.00, 1.50) m is outside the tabletop demo room'. 'attic' is refused:
+    # the node stays in the demo room, from its default camera, and the parameters say so.
+    from sim_bridge.tabletop_world import DEFAULT_CAMERA_EYE
+    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    rclpy.init(args=['--ros-args', '-p', f'room_type:={room_type}', '-p',
+                     'camera_eye:=[3.5, 1.0, 1.5]', '-p', 'publish_images:=false', '-p',
+                     'textures:=false'], domain_id=50 + os.getpid() % 50)
+    try:
+        node = node_module.SimBridgeNode()
+        try:
+            shown = node._sim.camera_pose[:3, 3]
+            assert node._sim.scene_id.startswith('office') == (room_type == 'office')
+            assert node.get_parameter('camera_eye').value == pytest.approx(list(shown))
+            if room_type == 'attic':
+                assert node._sim.scene_id == 'tabletop_demo'
+                assert shown == pytest.approx(DEFAULT_CAMERA_EYE)
+        finally:
+            node.destroy_node()
+    finally:
+        rclpy.shutdown()
