@@ -66,10 +66,15 @@ def test_the_standard_messages_the_nodes_use_hash_as_jazzy_built_them():
     assert not differ, f'rosbags Jazzy typestore hashes these differently: {differ}'
 
 
-def test_an_exported_skeleton_bag_is_one_jazzy_reads(installed_workspace):
-    bag = REPO / 'bags' / 'utkinect_s01_e01'
-    if not (bag / 'metadata.yaml').is_file():
-        pytest.skip('no exported bag: python -m anticipation_node.bag_export (needs ../shared/data)')
+def test_an_exported_skeleton_bag_is_one_jazzy_reads(installed_workspace, tmp_path):
+    """A bag written by bag_export (a short synthetic sequence: no shared data needed)."""
+    import numpy as np
+    from anticipation_node.bag_export import export_sequences
+    from anticipation_node.utkinect import Sequence
+    sequence = Sequence(name='s99_e01', subject=99, frames=np.array([10, 12, 14]),
+                        joints=np.random.default_rng(0).normal(size=(3, 15, 3)), actions=())
+    bag = tmp_path / 'skeletons'
+    assert export_sequences([sequence], bag) == 3
     info = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
     # Jazzy's rosbag2 (0.26) writes version 9 and reads every earlier one; mcap is its default
     assert info['version'] in (8, 9) and info['storage_identifier'] == 'mcap'
