@@ -11,7 +11,7 @@ from typing import NamedTuple
 import numpy as np
 import pybullet as pb
 
-from sim_bridge.world import CameraPoseError, camera_position
+from sim_bridge.world import CAMERA_CLEARANCE_M, CameraPoseError, camera_position
 
 
 class TabletopObject(NamedTuple):
@@ -41,9 +41,6 @@ FLOOR_HALF_M = 4.0
 #: has no ceiling; a camera is accepted up to the walls' top.
 WALLS = (((3.2, 0.0, 1.25), (0.05, 6.0, 2.5)), ((0.0, 2.2, 1.25), (8.0, 0.05, 2.5)))
 WALL_HEIGHT_M = 2.5
-#: Closest a camera may come to the floor, a wall or the walls' top, metres (as in the scenes'
-#: :func:`sim_bridge.world.check_camera_pose`).
-CAMERA_CLEARANCE_M = 0.05
 #: Table top height (upper surface), metres; a common desk height.
 TABLE_HEIGHT_M = 0.74
 TABLE_SIZE_M = (1.2, 0.7, 0.03)

@@ -399,6 +399,10 @@ class SceneWorld:
         self.close()
 
 
+#: Closest a camera may come to the floor or the ceiling (or the tabletop room's walls), metres.
+CAMERA_CLEARANCE_M = 0.05
+
+
 def camera_position(camera_to_world):
     """Check that a camera pose is a finite rigid transform and give its position.
 
@@ -452,9 +456,11 @@ def check_camera_pose(scene: Scene, camera_to_world) -> np.ndarray:
     if not points_in_polygon(eye[None, :2], np.asarray(scene.room.outline))[0]:
         raise CameraPoseError(f'camera at {where} is outside the room outline of '
                               f'{scene.scene_id}')
-    if not 0.05 <= eye[2] <= scene.room.height - 0.05:
+    z_lo, z_hi = CAMERA_CLEARANCE_M, scene.room.height - CAMERA_CLEARANCE_M
+    if not z_lo <= eye[2] <= z_hi:
+        # the accepted heights, not the room's 0 to height: a camera 3 cm high is refused too
         raise CameraPoseError(f'camera at {where} is not between floor and ceiling '
-                              f'(0-{scene.room.height} m)')
+                              f'(z {z_lo:.2f} to {z_hi:.2f} m)')
     for item in scene.items:
         for part, box in zip(item.parts, item.part_boxes()):
             z0, z1 = box.z_range
