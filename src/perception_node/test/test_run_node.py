@@ -1,5 +1,6 @@
 """run_node, the main of every node: refused start-up parameters end the process with one
-line and exit code 2; a bug keeps its traceback; Ctrl-C stops the node cleanly.
+line and exit code 2; a bug keeps its traceback; Ctrl-C and SIGTERM stop the node cleanly,
+letting a running callback finish; a second signal ends the process at once.
 
 Each case runs in a process of its own, as a console script would.
 """
@@ -8,14 +9,18 @@ import signal
 import subprocess
 import sys
 import textwrap
+import time
 
 import pytest
 
 pytest.importorskip('rclpy', reason='ROS 2 is not importable: source ros2_ws/env.sh')
 
 PROGRAM = '''
+import time
+
 import rclpy
 from rclpy.node import Node
+from std_msgs.msg import String
 from perception_node.run_node import run_node
 
 
@@ -43,10 +48,18 @@ class Interrupted(Node):
         super().destroy_node()
 
 
-class LateInterrupt(Interrupted):
-    def destroy_node(self):
-        super().destroy_node()
-        raise KeyboardInterrupt   # the stop signal reaching Python only after the spin
+class Working(Interrupted):
+    """A callback that is still working when the stop signal comes, then publishes."""
+    def __init__(self):
+        super().__init__()
+        self._publisher = self.create_publisher(String, 'run_node_test', 10)
+
+    def announce(self):
+        self._timer.cancel()
+        print('spinning', flush=True)
+        time.sleep(1.5)
+        self._publisher.publish(String(data='finished'))
+        print('published', flush=True)
 
 
 run_node({case}, '{name}', args=['prog', '--ros-args', '--log-level', '{level}'])
@@ -84,16 +97,38 @@ def test_a_bug_at_start_up_keeps_its_traceback():
     assert 'Traceback' in done.stderr and 'RuntimeError: a bug' in done.stderr
 
 
-@pytest.mark.parametrize('case', ['Interrupted', 'LateInterrupt'])
-def test_ctrl_c_destroys_the_node_and_shuts_rclpy_down(case):
-    """LateInterrupt: the SIGINT reaching Python only during the clean-up is no traceback."""
+def _stop(case, *signals):
+    """Start ``case``, send ``signals`` once it spins; (returncode, stdout, stderr)."""
     process = _start(case)
     try:
         assert process.stdout.readline().strip() == 'spinning'
-        process.send_signal(signal.SIGINT)
+        for number in signals:
+            process.send_signal(number)
+            time.sleep(0.3)
         stdout, stderr = process.communicate(timeout=30)
     finally:
         process.kill()
-    assert process.returncode == 0, stderr
+    return process.returncode, stdout, stderr
+
+
+@pytest.mark.parametrize('number', [signal.SIGINT, signal.SIGTERM])
+def test_a_stop_signal_destroys_the_node_and_shuts_rclpy_down(number):
+    returncode, stdout, stderr = _stop('Interrupted', number)
+    assert returncode == 0, stderr
     assert 'Traceback' not in stderr, stderr
     assert stdout.split() == ['destroyed', 'after:', 'ok'], stdout
+
+
+def test_a_callback_running_at_the_stop_finishes_and_publishes():
+    """rclpy's own SIGINT handler invalidated the context first: the publish failed, and a
+    message taken after destroy_node printed 'The following exception was never retrieved'."""
+    returncode, stdout, stderr = _stop('Working', signal.SIGINT)
+    assert returncode == 0, stderr
+    assert stderr == '', stderr
+    assert stdout.split() == ['published', 'destroyed', 'after:', 'ok'], stdout
+
+
+def test_a_second_signal_ends_the_process_at_once():
+    returncode, stdout, stderr = _stop('Working', signal.SIGINT, signal.SIGINT)
+    assert returncode == -signal.SIGINT, (returncode, stderr)
+    assert 'published' not in stdout, stdout
