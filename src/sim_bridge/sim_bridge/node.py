@@ -33,6 +33,7 @@ Moving the camera
 from __future__ import annotations
 
 import json
+import threading
 from dataclasses import dataclass
 
 import numpy as np
@@ -136,6 +137,8 @@ class SimBridgeNode(Node):
     """Render the current world with the simulated Kinect and publish it with its truth."""
 
     def __init__(self):
+        # before Node.__init__: the overrides below may be called from it
+        self._parameters_lock = threading.RLock()
         super().__init__('sim_bridge')
         for name, (default, description) in _PARAMETERS.items():
             self.declare_parameter(name, default, ParameterDescriptor(description=description))
@@ -363,6 +366,24 @@ class SimBridgeNode(Node):
             return SetParametersResult(successful=False, reason=str(exc))
         self.get_logger().info(message)
         return SetParametersResult(successful=True)
+
+    def set_parameters(self, parameter_list):
+        """rclpy's ``set_parameters``, one change of the node's parameters at a time."""
+        with self._parameters_lock:
+            return super().set_parameters(parameter_list)
+
+    def set_parameters_atomically(self, parameter_list):
+        """rclpy's ``set_parameters_atomically``, one change at a time.
+
+        The camera parameters change from two threads: the parameter services' (``ros2 param
+        set``, which calls this) and the scene services' (``set_camera_pose``, the camera of a
+        loaded scene).  rclpy stores the values after the callback that moved the camera has
+        returned, with no lock, so without this one the first of two changes at once could
+        store its values after the second had moved the camera: the parameters named a
+        camera the simulator did not have.
+        """
+        with self._parameters_lock:
+            return super().set_parameters_atomically(parameter_list)
 
     def destroy_node(self):
         self._sim.close()

@@ -290,6 +290,11 @@ class Simulator:
             tabletop demo room) or inside furniture (the table and its objects there), a
             point that is not finite, or a degenerate direction.
         """
+        return self._checked_pose(self._world, eye, target)
+
+    @staticmethod
+    def _checked_pose(world, eye, target) -> np.ndarray:
+        """:meth:`check_camera` in ``world``."""
         for name, point in (('eye', eye), ('target', target)):
             point = np.asarray(point, dtype=float)
             if point.shape != (3,) or not np.isfinite(point).all():
@@ -299,13 +304,23 @@ class Simulator:
             pose = look_at(np.asarray(eye, dtype=float), np.asarray(target, dtype=float))
         except ValueError as exc:
             raise CameraPoseError(str(exc)) from None
-        return self._world.check_camera_pose(pose)
+        return world.check_camera_pose(pose)
 
     def move_camera(self, eye, target) -> str:
-        """Move the camera (see :meth:`check_camera`)."""
-        pose = self.check_camera(eye, target)
-        with self._lock:
-            self._pose = pose
+        """Move the camera (see :meth:`check_camera`).
+
+        The pose is checked outside the lock (a frame may be rendering) and stored only if
+        the world it was checked in is still the current one; otherwise it is checked again
+        in the new world (a scene loaded meanwhile by another thread would else get a camera
+        checked in the old room: outside its walls or inside its furniture).
+        """
+        while True:
+            world = self._world
+            pose = self._checked_pose(world, eye, target)
+            with self._lock:
+                if self._world is world:
+                    self._pose = pose
+                    break
         e = pose[:3, 3]
         return f'camera at ({e[0]:.2f}, {e[1]:.2f}, {e[2]:.2f}) m'
 

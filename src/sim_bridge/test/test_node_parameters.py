@@ -113,3 +113,39 @@ def test_a_start_up_scene_starts_whatever_the_demo_room_camera(room_type):
             node.destroy_node()
     finally:
         rclpy.shutdown()
+
+
+def test_two_camera_changes_at_once_leave_the_parameters_showing_the_camera(sim_bridge,
+                                                                            monkeypatch):
+    # ros2 param set (parameter services' thread) and set_camera_pose (scene services' thread)
+    # at once: rclpy stores a change's values after the callback that moved the camera
+    # returned; the first change's values were stored after the second had moved it
+    import threading
+
+    from rclpy.parameter import Parameter
+    eye = list(sim_bridge.get_parameter('camera_eye').value)
+    first, second = [eye[0] + 0.1, eye[1], eye[2]], [eye[0] + 0.2, eye[1], eye[2]]
+    moved, release = threading.Event(), threading.Event()
+    real = sim_bridge._sim.move_camera
+
+    def move_then_wait(new_eye, target):
+        message = real(new_eye, target)
+        if list(new_eye) == pytest.approx(first):
+            moved.set()
+            release.wait(5.0)   # the window between the callback and rclpy's store
+        return message
+    monkeypatch.setattr(sim_bridge._sim, 'move_camera', move_then_wait)
+    a = threading.Thread(target=sim_bridge.set_parameters,
+                         args=([Parameter('camera_eye', value=first)],))
+    b = threading.Thread(target=sim_bridge.set_parameters_atomically,
+                         args=([Parameter('camera_eye', value=second)],))
+    a.start()
+    assert moved.wait(5.0)
+    b.start()
+    b.join(0.5)   # without the node's lock, the second change is done by now
+    release.set()
+    a.join(5.0)
+    b.join(5.0)
+    shown = list(sim_bridge.get_parameter('camera_eye').value)
+    assert shown == pytest.approx(list(sim_bridge._sim.camera_pose[:3, 3]))
+    assert shown == pytest.approx(second)

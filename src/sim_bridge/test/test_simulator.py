@@ -6,6 +6,7 @@ import numpy as np
 import pybullet as pb
 import pytest
 
+from sim_bridge.kinect import look_at
 from sim_bridge.room_generator import generate_room
 from sim_bridge.scene_format import PART_LABELS, SceneError, save_scene, scene_to_dict
 from sim_bridge.simulator import TABLETOP_SCENE_ID, Simulator
@@ -219,3 +220,24 @@ def test_a_start_camera_the_demo_room_cannot_hold_is_refused(eye, words):
     # NaN made a NaN pose, rendered into frames of no point
     with pytest.raises(CameraPoseError, match=words):
         Simulator(camera_eye=eye, camera_target=(3.0, 0.5, 0.74), noise=False)
+
+
+def test_a_camera_checked_in_a_room_another_thread_replaced_is_checked_again(sim, monkeypatch):
+    # move_camera checks outside the lock: a scene loaded between the check and the store
+    # got a camera checked in the old room (here: beyond the new room's walls)
+    sim.generate('office', 1, 0)
+    (x0, y0), (x1, y1) = generate_room('kitchen', 2, 0).room.extent()
+    eye, target = (x1 + 0.5, (y0 + y1) / 2, 1.5), (x0, (y0 + y1) / 2, 0.8)
+    office = sim._world
+    office.check_camera_pose(look_at(np.asarray(eye), np.asarray(target)))  # the office holds it
+    real = office.check_camera_pose
+
+    def load_meanwhile(pose):
+        checked = real(pose)
+        sim.generate('kitchen', 2, 0)   # another thread's load_scene, in the window
+        return checked
+    monkeypatch.setattr(office, 'check_camera_pose', load_meanwhile)
+    with pytest.raises(CameraPoseError, match='outside'):
+        sim.move_camera(eye, target)
+    assert sim.scene_id == 'kitchen_seed2_arr0'
+    assert sim.camera_pose[:3, 3][0] < x1     # the kitchen's own view, not the office's camera
