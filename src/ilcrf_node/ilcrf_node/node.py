@@ -135,11 +135,18 @@ class IlcrfNode(Node):
             reason = _check(name, self.get_parameter(name).value)
             if reason:
                 raise ValueError(reason)
+        self._config = self._read_params()
         self.add_on_set_parameters_callback(
             guarded_parameters(self._on_set_parameters, self.get_logger(), SetParametersResult))
+        self.add_post_set_parameters_callback(self._on_parameters_set)
         guard_parameter_services(self, SetParametersResult)
         self._lock = threading.Lock()
         self._goals_lock = threading.Lock()
+        # arrangements sample one at a time but convert and publish after the sampler is
+        # free: the latched humans are those of the last to sample, not of the last to publish
+        self._publish_lock = threading.Lock()
+        self._sampled = 0
+        self._published = 0
         self._active_goals = 0
         self._model_for = None
         self._model = None
@@ -169,10 +176,25 @@ class IlcrfNode(Node):
         self.get_logger().info('ready: arrange_objects')
 
     def _params(self):
+        """The parameters of a request, all of one state (IlcrfParams).
+
+        Read one by one with ``get_parameter``, a request could take ``alpha_h`` from before
+        and ``gibbs_sweeps`` from after one ``set_parameters_atomically`` of both (seen in a
+        test: all four mixtures of two alternating changes); the snapshot is replaced whole,
+        once rclpy has stored a change.
+        """
+        return self._config
+
+    def _read_params(self):
         get = lambda n: self.get_parameter(n).value  # noqa: E731
         return IlcrfParams(str(get('model_path')), float(get('alpha_h')), int(get('gibbs_sweeps')),
                            int(get('seed')), str(get('frame_id')),
                            float(get('heatmap_resolution')))
+
+    def _on_parameters_set(self, _params):
+        # after rclpy stored them: parameter changes come one at a time (the parameter
+        # services share the node's default, mutually exclusive callback group)
+        self._config = self._read_params()
 
     def _on_set_parameters(self, params):
         for p in params:
@@ -281,6 +303,8 @@ class IlcrfNode(Node):
                                        random_state=int(request.seed) or params.seed,
                                        callback=callback)
                 library = model._library()
+                self._sampled += 1
+                order = self._sampled
         except (ArrangementError, ValueError, KeyError, TypeError) as exc:
             response.success = False
             response.message = str(exc)
@@ -300,10 +324,25 @@ class IlcrfNode(Node):
         response.placements = placements_to_msgs(result, room)
         response.heatmaps = heatmaps_to_msgs(result, room, header, params.heatmap_resolution)
         response.humans = humans_to_msgs(result, library)
-        self._poses.publish(HumanPoseArray(header=header, humans=response.humans))
-        self._markers.publish(humans_to_markers(response.humans, header))
+        self._publish_humans(order, response.humans, header)
         self.get_logger().info(response.message)
         return response
+
+    def _publish_humans(self, order, humans, header):
+        """Latch ``humans`` unless an arrangement that sampled later has been published.
+
+        A long conversion (a fine heatmap of a large room) of one arrangement can end after
+        a short arrangement that sampled next has published: its humans would have replaced
+        the newer ones on the latched topics.
+        """
+        with self._publish_lock:
+            if order < self._published:
+                self.get_logger().debug(f'humans of arrangement {order} not published: '
+                                        f'{self._published} sampled later')
+                return
+            self._published = order
+            self._poses.publish(HumanPoseArray(header=header, humans=humans))
+            self._markers.publish(humans_to_markers(humans, header))
 
     def _header(self, frame_id):
         return Header(stamp=self.get_clock().now().to_msg(), frame_id=frame_id)

@@ -71,3 +71,38 @@ def test_a_model_path_of_no_model_is_refused_naming_it(ros_args, tmp_path):
         assert node._load('') is node._model    # the shipped model still loads
     finally:
         node.destroy_node()
+
+
+def test_a_request_sees_the_parameters_of_one_change_only(ros_args):
+    # get_parameter one by one: a request read alpha_h from before and gibbs_sweeps from after
+    # one set_parameters_atomically of both (all four mixtures seen within a second)
+    import threading
+    import time
+
+    from rclpy.parameter import Parameter
+    ros_args()
+    node = node_module.IlcrfNode()
+    states = [(1.0, 12), (2.0, 30)]
+    stop = threading.Event()
+
+    def alternate():
+        i = 0
+        while not stop.is_set():
+            alpha_h, sweeps = states[i % 2]
+            i += 1
+            assert node.set_parameters_atomically([Parameter('alpha_h', value=alpha_h),
+                                                   Parameter('gibbs_sweeps', value=sweeps)]
+                                                  ).successful
+    writer = threading.Thread(target=alternate)
+    writer.start()
+    seen = set()
+    try:
+        deadline = time.monotonic() + 2.0
+        while time.monotonic() < deadline:
+            params = node._params()
+            seen.add((params.alpha_h, params.gibbs_sweeps))
+    finally:
+        stop.set()
+        writer.join()
+        node.destroy_node()
+    assert seen <= set(states) and seen, seen
