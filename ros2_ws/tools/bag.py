@@ -8,8 +8,11 @@ on a full Jazzy install read them too. Messages travel as serialised CDR:
 nothing is decoded on the way.
 
     bag.py record OUT_DIR TOPIC [TOPIC ...] [--duration S] [--max-messages N]
-    bag.py play BAG_DIR [--rate R] [--topics T ...] [--loop] [--start-delay S]
+    bag.py play BAG_DIR [--rate R] [--topics T ...] [--loop] [--start-delay S] [--clock [HZ]]
     bag.py info BAG_DIR
+
+``play --clock`` also publishes the bag's time on ``/clock``, as ``ros2 bag play --clock``
+does, for nodes started with ``-p use_sim_time:=true``.
 
 Source ``ros2_ws/env.sh`` first: it puts the workspace's message packages
 (scene_interfaces) on the path and keeps discovery on loopback.
@@ -22,7 +25,9 @@ import math
 import os
 import sys
 import time
+from itertools import count
 from pathlib import Path
+from typing import NamedTuple
 
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'  # whatever the shell had
 
@@ -166,50 +171,192 @@ def record(out: Path, topics, duration=None, max_messages=None, storage='mcap',
         rclpy.try_shutdown()
 
 
-def play(bag: Path, rate=1.0, topics=None, loop=False, start_delay=1.0) -> int:
-    """Publish a bag's messages with their recorded timing; return the number published."""
+#: ``bag.py play --clock`` without a value, Hz: ``ros2 bag play --clock``'s (ros2bag's
+#: ``verb/play.py``: ``'--clock', type=positive_float, nargs='?', const=40, default=0``).
+DEFAULT_CLOCK_HZ = 40.0
+#: Fastest /clock accepted, Hz: the player sleeps between ticks in Python, which cannot keep a
+#: shorter period than about a millisecond (faster asks would only spin the CPU).
+MAX_CLOCK_HZ = 1000.0
+
+
+class Timeline(NamedTuple):
+    """When a replay publishes each message and which bag time ``/clock`` carries.
+
+    Offsets are wall-clock seconds since the player started (the start delay begins at 0).
+    As ``ros2 bag play`` (rosbag2_transport ``player.cpp``: a ``TimeControllerClock`` started
+    at the bag's ``starting_time``, messages published when it reaches their stamp), the bag's
+    time starts at its first message and runs ``rate`` times as fast as the wall clock; a
+    message is due when the bag's time reaches its recorded stamp.
+
+    Unlike ``ros2 bag play --delay``, which sleeps before every pass while its clock runs
+    on, the start delay comes once and the clock holds the first message's time during it. On
+    a ``loop`` jump the time goes back to the first message's, as rosbag2's player does
+    (``clock_->jump(starting_time_)`` at the start of each pass); each pass lasts the bag's
+    span, so the first message of a pass is due with the last one of the pass before. After
+    the last message of a single pass the clock holds its time.
+
+    Parameters
+    ----------
+    first_ns, last_ns : int, nanoseconds
+        Stamps of the bag's first and last messages (``last_ns >= first_ns``).
+    rate : float
+        Bag seconds per wall second (> 0).
+    start_delay_s : float, seconds
+        Wall time before the first message (>= 0).
+    loop : bool
+        Whether the bag is played again from its start after its last message.
+    """
+
+    first_ns: int
+    last_ns: int
+    rate: float = 1.0
+    start_delay_s: float = 0.0
+    loop: bool = False
+
+    def due_s(self, stamp_ns: int, lap: int = 0) -> float:
+        """Wall offset, seconds, at which a message stamped ``stamp_ns`` is due in pass ``lap``."""
+        bag_ns = lap * (self.last_ns - self.first_ns) + stamp_ns - self.first_ns
+        return self.start_delay_s + bag_ns / 1e9 / self.rate
+
+    def clock_ns(self, offset_s: float) -> int:
+        """The bag time, nanoseconds, that ``/clock`` carries at wall offset ``offset_s``."""
+        elapsed = max(offset_s - self.start_delay_s, 0.0) * self.rate * 1e9
+        span = self.last_ns - self.first_ns
+        if self.loop and span > 0:
+            elapsed = math.fmod(elapsed, span)
+        return self.first_ns + min(int(round(elapsed)), span)
+
+
+def clock_qos():
+    """``/clock``'s QoS: best effort, volatile, keep last 1.
+
+    rosbag2's player (Jazzy, rosbag2_transport ``player.cpp``, ``prepare_publishers``) creates
+    its ``/clock`` publisher with ``rclcpp::ClockQoS()``, which rclcpp's ``qos.cpp`` builds from
+    ``rmw_qos_profile_sensor_data`` with depth 1; rclpy's ``TimeSource`` subscribes with
+    ``QoSProfile(depth=1, reliability=BEST_EFFORT)``.
+    """
+    from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                      reliability=ReliabilityPolicy.BEST_EFFORT,
+                      durability=DurabilityPolicy.VOLATILE)
+
+
+class _ClockTicks:
+    """``/clock`` messages at ``hz``, on the wall-offset grid k / hz, carrying a Timeline's time."""
+
+    def __init__(self, node, hz: float, timeline: Timeline):
+        from rosgraph_msgs.msg import Clock
+
+        self._message = Clock()
+        self._publisher = node.create_publisher(Clock, '/clock', clock_qos())
+        self._hz = hz
+        self._timeline = timeline
+        self.next_s = 0.0
+        self.published = 0
+
+    def publish(self, offset_s: float):
+        """Publish the bag time of ``offset_s``; the next tick is the grid's next after it."""
+        sec, nanosec = divmod(self._timeline.clock_ns(offset_s), 1_000_000_000)
+        self._message.clock.sec, self._message.clock.nanosec = sec, nanosec
+        self._publisher.publish(self._message)
+        self.published += 1
+        # a late tick is not made up for: the grid's next one after now, not a burst
+        self.next_s = (math.floor(offset_s * self._hz) + 1) / self._hz
+
+
+def _sleep_until(start: float, offset_s: float, ticks) -> bool:
+    """Sleep until ``offset_s`` after ``start`` (time.monotonic), publishing the due /clock ticks.
+
+    Returns False if the context was shut down (SIGTERM) on the way.
+    """
+    import rclpy
+
+    while rclpy.ok():
+        now = time.monotonic() - start
+        if ticks is not None and ticks.next_s <= now:
+            ticks.publish(now)
+            continue
+        if now >= offset_s:
+            return True
+        time.sleep((offset_s if ticks is None else min(offset_s, ticks.next_s)) - now)
+    return False
+
+
+def play(bag: Path, rate=1.0, topics=None, loop=False, start_delay=1.0, clock_hz=None) -> int:
+    """Publish a bag's messages with their recorded timing; return the number published.
+
+    Parameters
+    ----------
+    bag : Path
+        The bag folder.
+    rate : float
+        Speed factor of the recorded timing (> 0; 2: twice as fast).
+    topics : list of str or None
+        Topics to play (None: all).
+    loop : bool
+        Play again from the start after the last message, until SIGINT or SIGTERM.
+    start_delay : float, seconds
+        Wall time before the first message, for subscribers to discover the publishers.
+    clock_hz : float or None, Hz
+        Also publish the bag's time (see ``Timeline``) on ``/clock`` at this rate, in
+        (0, ``MAX_CLOCK_HZ``]; None: no ``/clock``.
+
+    Message timing follows the bag's time from its first message of any topic, as
+    ``ros2 bag play`` (so ``topics`` that start later are played after the same wait).
+    """
     import rclpy
 
     if not (rate > 0):  # nan too
         raise BagError(f'rate: expected > 0, got {rate}')
     if not (start_delay >= 0 and math.isfinite(start_delay)):
         raise BagError(f'start_delay: expected finite >= 0 s, got {start_delay}')
-    rclpy.init()
-    node = rclpy.create_node('bag_player')
+    if clock_hz is not None and not (0 < clock_hz <= MAX_CLOCK_HZ):
+        raise BagError(f'clock: expected a rate in (0, {MAX_CLOCK_HZ:g}] Hz, got {clock_hz}')
+    with Reader(bag) as reader:
+        connections = [c for c in reader.connections if topics is None or c.topic in topics]
+        if not connections:
+            raise BagError(f'{bag} has no topics' if topics is None else
+                           f'{bag} has none of the topics {topics}')
+        absent = sorted(set(topics or ()) - {c.topic for c in connections})
+        if absent:
+            print(f'bag: {bag} has no topic {absent}; playing the others', file=sys.stderr)
+        if loop and not any(c.msgcount for c in connections):
+            raise BagError(f'{bag}: nothing to loop, no messages on {[c.topic for c in connections]}')
+        if loop and reader.duration <= 1:  # rosbags: end_time is the last stamp + 1 ns
+            raise BagError(f'{bag}: all messages have one stamp, a loop would republish them '
+                           'without pause')
+        if reader.message_count == 0 and clock_hz is not None:
+            print(f'bag: {bag} has no messages, so no time for /clock', file=sys.stderr)
+            clock_hz = None
+        rclpy.init()
+        node = rclpy.create_node('bag_player')
+        try:
+            return _play(node, reader, connections, Timeline(
+                first_ns=reader.start_time, last_ns=reader.end_time - 1, rate=rate,
+                start_delay_s=start_delay, loop=loop), clock_hz)
+        finally:
+            node.destroy_node()
+            rclpy.try_shutdown()
+
+
+def _play(node, reader, connections, timeline: Timeline, clock_hz) -> int:
+    publishers = {c.id: node.create_publisher(message_class(c.msgtype), c.topic, playback_qos(c))
+                  for c in connections}
+    ticks = None if clock_hz is None else _ClockTicks(node, clock_hz, timeline)
     published = 0
-    try:
-        with Reader(bag) as reader:
-            connections = [c for c in reader.connections if topics is None or c.topic in topics]
-            if not connections:
-                raise BagError(f'{bag} has no topics' if topics is None else
-                               f'{bag} has none of the topics {topics}')
-            absent = sorted(set(topics or ()) - {c.topic for c in connections})
-            if absent:
-                print(f'bag: {bag} has no topic {absent}; playing the others', file=sys.stderr)
-            if loop and not any(c.msgcount for c in connections):
-                raise BagError(f'{bag}: nothing to loop, no messages on {[c.topic for c in connections]}')
-            publishers = {c.id: node.create_publisher(message_class(c.msgtype), c.topic,
-                                                      playback_qos(c))
-                          for c in connections}
-            time.sleep(start_delay)  # let subscribers discover the publishers
-            while rclpy.ok():  # SIGTERM shuts the context down
-                first, wall_start = None, time.monotonic()
-                for connection, stamp, data in reader.messages(connections=connections):
-                    first = stamp if first is None else first
-                    wait = (stamp - first) / 1e9 / rate - (time.monotonic() - wall_start)
-                    if wait > 0:
-                        time.sleep(wait)
-                    if not rclpy.ok():
-                        return published
-                    publishers[connection.id].publish(bytes(data))
-                    published += 1
-                if not loop:
-                    break
-        time.sleep(0.5)  # let the last messages leave before the node goes
-        return published
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+    start = time.monotonic()  # the start delay lets subscribers discover the publishers
+    for lap in count():
+        for connection, stamp, data in reader.messages(connections=connections):
+            if not _sleep_until(start, timeline.due_s(stamp, lap), ticks):
+                return published  # SIGTERM shuts the context down
+            publishers[connection.id].publish(bytes(data))
+            published += 1
+        if not timeline.loop:
+            break
+    # let the last messages leave before the node goes (/clock holds the last stamp)
+    _sleep_until(start, time.monotonic() - start + 0.5, ticks)
+    return published
 
 
 def info(bag: Path) -> str:
@@ -242,6 +389,10 @@ def main(argv=None) -> int:
                      help='play again from the start, until Ctrl-C or SIGTERM')
     ply.add_argument('--start-delay', type=float, default=1.0,
                      help='seconds to wait for subscribers before the first message')
+    ply.add_argument('--clock', type=float, nargs='?', const=DEFAULT_CLOCK_HZ, default=None,
+                     metavar='HZ',
+                     help=f'also publish the bag time on /clock at HZ (default {DEFAULT_CLOCK_HZ:g}, '
+                          f'at most {MAX_CLOCK_HZ:g}), for nodes run with use_sim_time:=true')
     inf = sub.add_parser('info', help='print what a bag holds')
     inf.add_argument('bag', type=Path)
     opts = parser.parse_args(argv)
@@ -252,7 +403,9 @@ def main(argv=None) -> int:
             counts = record(opts.out, opts.topics, opts.duration, opts.max_messages, opts.storage)
             print(f'recorded {sum(counts.values())} messages into {opts.out}: {counts}')
         elif opts.command == 'play':
-            print(f'published {play(opts.bag, opts.rate, opts.topics, opts.loop, opts.start_delay)} messages')
+            published = play(opts.bag, opts.rate, opts.topics, opts.loop, opts.start_delay,
+                             clock_hz=opts.clock)
+            print(f'published {published} messages')
         else:
             print(info(opts.bag))
     except (BagError, OSError, ReaderError, WriterError) as exc:
