@@ -48,6 +48,16 @@ neither ``SkeletonFrame`` nor ``ObjectTrack`` carries, so it is not wired in.
 
 Anticipation runs on one worker thread that keeps only the newest waiting request, so the
 executor never blocks on it.
+
+Time. The ``rate_hz`` timer runs on the node clock: with ``use_sim_time:=true`` it follows
+``/clock`` (``bag.py play --clock``, ``ros2 bag play --clock``), so a replay at ``--rate 2``
+is anticipated at ``rate_hz`` per second of bag time, twice as often per wall second (while the
+worker keeps up: it drops a waiting batch for a newer one). Histories, their ordering and the
+jump-back restart use the frames' stamps only, and an anticipation carries the stamp of the
+newest frame of its history (the recorded time in a replay, whichever clock the node runs on).
+Until a first ``/clock`` arrives the simulated clock stands at 0 and the timer does not fire:
+frames are kept, nothing is published, and a warning says so (at most every 5 s while frames
+arrive).
 """
 from __future__ import annotations
 
@@ -248,6 +258,12 @@ class AnticipationNode(Node):
 
     # ---------------------------------------------------------------- inputs
     def _on_frame(self, msg):
+        clock = self.get_clock()
+        if clock.ros_time_is_active and clock.now().nanoseconds == 0:
+            self.get_logger().warn(
+                'use_sim_time is true and no /clock has arrived: skeleton frames are kept, but '
+                'anticipations wait for the node clock to run (replay with bag.py play --clock)',
+                throttle_duration_sec=5.0)
         stamp, joints, conf = frame_to_arrays(msg)
         with self._lock:
             status, forgotten = self._histories.add(msg.person_id, stamp, joints, conf)
