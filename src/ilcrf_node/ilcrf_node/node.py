@@ -20,6 +20,14 @@ arrange_objects (scene_interfaces/action/ArrangeObjects)
     run one at a time; at most MAX_ACTIVE_GOALS are accepted at once (running
     or waiting), and a waiting goal can be cancelled before it starts.
 
+Requests of the service and goals of the action take the one sampler in turn;
+each answer is computed from its own request only.  A request or goal runs with
+the parameters of when the node took it (also while it waits for the sampler);
+a change during it holds from the next.  A request whose client has gone (timed
+out, destroyed, killed) is still computed to its end, and its answer dropped (a
+service cannot be cancelled: cancel a goal instead); so is a goal whose client
+vanished without cancelling it.
+
 Topics
 ------
 hallucinated_humans (visualization_msgs/MarkerArray)

@@ -35,6 +35,11 @@ time, so a request's time is bounded.  If none stays,
 the answer is success=False with a message saying how many were checked.
 Multi-object placing (Sec. 7.6) is not implemented yet and is answered with
 success=False.
+
+Requests are served one at a time (in their own callback group, so the parameter
+services stay live); each runs with the parameters of when it started, and a change
+during it holds from the next.  A request whose client has gone is still computed to
+its end and its answer dropped.
 """
 from __future__ import annotations
 

@@ -11,7 +11,9 @@ Publishes (all at ``rate_hz``, with one header stamp per frame)
     ``sim/ground_truth``        scene_interfaces/SceneGroundTruth, per pixel of the cloud
                                 with the same stamp; reliable, transient local (latched),
                                 depth 1; for evaluation only
-Services (one at a time; the camera keeps publishing while they run)
+Services (one at a time, in the order served, whoever calls; the camera keeps publishing
+while they run; an edit applies to the scene current when it is served, which its answer's
+``scene_id`` names: another client may have loaded a new one meanwhile)
     ``reset_scene``    std_srvs/Trigger: rebuild the current scene from its description
     ``load_scene``     scene_interfaces/LoadScene: a scene file (``path``) or JSON
     ``generate_scene`` scene_interfaces/GenerateScene: a procedural room by type and seed
