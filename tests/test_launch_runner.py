@@ -1,10 +1,12 @@
-"""The launch runner reads the YAML launch format (no processes started here)."""
+"""The launch runner reads the YAML launch format, and its nodes do not outlive it."""
 from __future__ import annotations
 
 import importlib.util
+import json
 import os
 import subprocess
 import sys
+import threading
 from pathlib import Path
 
 import pytest
@@ -46,8 +48,14 @@ def test_graph_launch_file_resolves_to_ros2_run_commands(installed_workspace):
 
 
 def test_unknown_argument_and_missing_package_are_errors(installed_workspace, tmp_path):
-    with pytest.raises(launch_runner.LaunchError, match='unknown launch arguments'):
-        launch_runner.parse_launch(LAUNCH / 'scene_graph.launch.yaml', {'nope': '1'})
+    # ros2 launch takes an undeclared argument without a word; the runner refuses it on purpose
+    # and says what ros2 launch would do, what the file declares and the closest name.
+    with pytest.raises(launch_runner.LaunchError) as error:
+        launch_runner.parse_launch(LAUNCH / 'scene_graph.launch.yaml', {'rate': '1', 'nope': '1'})
+    message = str(error.value)
+    assert message.startswith("unknown launch arguments: 'nope', 'rate' (did you mean 'rate_hz'?)")
+    assert "declares: rate_hz (default '2.0'), log_level (default 'info')" in message
+    assert 'ros2 launch would accept them without a word' in message
     bad = tmp_path / 'bad.launch.yaml'
     bad.write_text('launch:\n  - node: {pkg: no_such_package, exec: x}\n')
     with pytest.raises(launch_runner.LaunchError, match='not in the ament index'):
@@ -81,13 +89,54 @@ def test_namespaces_are_absolute_and_node_names_unique(installed_workspace, tmp_
     path = tmp_path / 'two.launch.yaml'
     path.write_text('launch:\n' + node % ', namespace: a' + node % ', namespace: /b/c/')
     a, bc = launch_runner.parse_launch(path, {})
-    # rcl refused '__ns:=a' (not fully qualified) and the node died at start-up.
+    # rcl refused '__ns:=a' (not fully qualified) and the node died at start-up. A trailing
+    # '/' is stripped, as launch_ros' prefix_namespace strips it (Jazzy accepts '/b/c/').
     assert '__ns:=/a' in a.command and '__ns:=/b/c' in bc.command
     assert (a.name, bc.name) == ('/a/perception_node', '/b/c/perception_node')
     # Two nodes of one name shared one entry of the runner: the first was never stopped.
     path.write_text('launch:\n' + node % '' + node % '')
     with pytest.raises(launch_runner.LaunchError, match='more than one node named'):
         launch_runner.parse_launch(path, {})
+
+
+@pytest.mark.parametrize('text, expected', [
+    ('a/', '/a'), ('/b/c/', '/b/c'), ('', '/'), ('/', '/'), ('//', '/'), ('//a', '//a')])
+def test_a_namespace_is_made_what_launch_ros_makes_it(text, expected):
+    assert launch_runner.node_namespace(text) == expected
+
+
+@pytest.mark.parametrize('attribute, message', [
+    ('namespace: //a', r"namespace '//a' \(as '//a'\) is refused, as ros2 launch refuses it: "
+                       r"Invalid namespace: namespace must not contain repeated '/'"),
+    ('namespace: /a//b/', "namespace must not contain repeated '/'"),
+    ('namespace: 1a', 'must not have a token that starts with a number'),
+    ('name: a/b', r"name 'a/b' is refused.*Invalid node name: node name must not contain"),
+])
+def test_names_launch_ros_refuses_are_refused_before_any_node_starts(
+        installed_workspace, tmp_path, attribute, message):
+    # '//a' became '/a' here, and '/a//b' reached rcl: the node died after the others started.
+    path = tmp_path / 'bad.launch.yaml'
+    path.write_text(f'launch:\n  - node: {{pkg: perception_node, exec: perception_node, '
+                    f'{attribute}}}\n')
+    with pytest.raises(launch_runner.LaunchError, match=message):
+        launch_runner.parse_launch(path, {})
+
+
+def test_arguments_are_parsed_and_required_ones_asked_for_as_ros2_launch_does(tmp_path, capsys):
+    assert launch_runner.parse_launch_arguments(['a:=1', 'b:=x:=', 'a:=2']) == {'a': '2',
+                                                                               'b': 'x:='}
+    for word in ('a', ':=1', 'a:='):   # ros2launch's parse_launch_arguments refuses these
+        with pytest.raises(SystemExit) as stop:
+            launch_runner.main([str(LAUNCH / 'perception.launch.yaml'), word])
+        assert stop.value.code == 2
+        assert f"malformed launch argument '{word}', expected format '<name>:=<value>'" in \
+            capsys.readouterr().err
+    path = tmp_path / 'required.launch.yaml'
+    path.write_text('launch:\n  - arg: {name: robot, description: which robot}\n')
+    with pytest.raises(launch_runner.LaunchError, match=(
+            r"^Included launch description missing required argument 'robot' \(description: "
+            r"'which robot'\), given: \[other\]; pass robot:=VALUE$")):
+        launch_runner.parse_launch(path, {'other': '1'})
 
 
 def test_a_non_utf8_launch_file_is_answered(tmp_path, capsys):
@@ -151,3 +200,90 @@ def test_a_node_env_entry_reaches_the_child_and_may_override_the_runner_s(
     runner.wait(duration=30)
     assert runner.shutdown() == 0
     assert '[probe] a1 1 1\n' in capsys.readouterr().out
+
+
+
+# Starts a runner (argv[3:]), waits for argv[1] of its lines holding argv[2], SIGKILLs the
+# runner and reaps the nodes it orphaned (PR_SET_CHILD_SUBREAPER makes them this process's):
+# prints the runner's thread count and, for each node, its exit code (negative: killed by that
+# signal) or None when still running after 10 s.
+ORPHAN_REAPER = """
+import ctypes, json, os, signal, subprocess, sys, time
+libc = ctypes.CDLL(None, use_errno=True)
+assert libc.prctl(36, 1, 0, 0, 0) == 0                     # PR_SET_CHILD_SUBREAPER
+signal.alarm(90)  # if this hangs it dies, and the runner gets SIGTERM: its normal stop
+runner = subprocess.Popen(sys.argv[3:], stdout=subprocess.PIPE, text=True,
+                          preexec_fn=lambda: libc.prctl(1, signal.SIGTERM, 0, 0, 0))
+pids, ready = [], 0
+for line in runner.stdout:
+    if line.startswith('[launch] started '):
+        pids.append(int(line.split('(pid ')[1].split(')')[0]))
+    ready += sys.argv[2] in line
+    if ready >= int(sys.argv[1]):
+        break
+threads = len(os.listdir(f'/proc/{runner.pid}/task'))
+runner.kill()
+runner.wait()
+codes, deadline = {}, time.monotonic() + 10
+while len(codes) < len(pids) and time.monotonic() < deadline:
+    for pid in set(pids) - set(codes):
+        done, status = os.waitpid(pid, os.WNOHANG)
+        if done:
+            codes[pid] = os.waitstatus_to_exitcode(status)
+    time.sleep(0.05)
+for pid in set(pids) - set(codes):
+    os.killpg(pid, signal.SIGKILL)
+print(json.dumps([threads, [codes.get(pid) for pid in pids]]))
+"""
+
+
+def _kill_runner(count, marker, *runner):
+    """SIGKILL a runner once ``count`` lines hold ``marker``; its threads, its nodes' codes."""
+    result = subprocess.run([sys.executable, '-c', ORPHAN_REAPER, str(count), marker, *runner],
+                            capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stderr
+    return json.loads(result.stdout.splitlines()[-1])
+
+
+def test_a_killed_runner_s_node_gets_sigterm_from_linux(tmp_path):
+    # SIGKILLed (a CI job's timeout), the runner left every node running, for ever.
+    probe = ('import signal, sys, time\n'
+             'signal.signal(signal.SIGTERM, lambda *_: sys.exit(43))\n'
+             'print("ready", flush=True)\n'
+             'time.sleep(60)\n'
+             'sys.exit(44)\n')
+    runner = ('import sys\n'
+              f'sys.path.insert(0, {str(RUNNER.parent)!r})\n'
+              'import launch_runner as lr\n'
+              f'r = lr.Runner([lr.NodeSpec("probe", [sys.executable, "-c", {probe!r}])])\n'
+              'r.start()\n'
+              'r.wait()\n')
+    assert _kill_runner(1, '[probe] ready', sys.executable, '-c', runner) == [1, [43]]
+
+
+@pytest.mark.integration
+def test_a_killed_runner_s_nodes_stop_cleanly(installed_workspace, tmp_path):
+    path = tmp_path / 'two.launch.yaml'
+    path.write_text('launch:\n' + ''.join(
+        f'  - node: {{pkg: perception_node, exec: perception_node, name: seg_{n}}}\n'
+        for n in 'ab'))
+    # each is up once it has logged from inside rclpy; then SIGKILL the runner
+    threads, codes = _kill_runner(2, '] [INFO] [', sys.executable, str(RUNNER), str(path))
+    # Each thread of the runner alive at its death sent every node one more SIGTERM, and
+    # run_node takes a second one as "die now" (exit by the signal): importing rclpy for the
+    # name checks had started two.
+    assert threads == 1
+    # exited by itself (0, or 1 by the Jazzy pattern on an external shutdown), not killed
+    assert len(codes) == 2 and set(codes) <= {0, 1}, codes
+
+
+def test_nodes_are_started_from_the_main_thread_only():
+    # PR_SET_PDEATHSIG fires when the forking thread ends: nodes started from a worker
+    # thread would be stopped when it returns, with the runner still running.
+    errors = []
+    runner = launch_runner.Runner([launch_runner.NodeSpec('x', [sys.executable, '-c', ''])])
+    thread = threading.Thread(target=lambda: errors.append(pytest.raises(RuntimeError,
+                                                                        runner.start)))
+    thread.start()
+    thread.join()
+    assert 'main thread' in str(errors[0].value) and not runner.processes
