@@ -278,6 +278,16 @@ def node_namespace(text: str) -> str:
     launch_ros PR #162): trailing ``/`` are stripped unless it is the root, and a relative one
     is put under the root. ``'a/'`` and ``'/a/'`` give ``'/a'``, ``''`` and ``'/'`` give ``'/'``;
     ``'//a'`` stays so, and validation refuses it.
+
+    Parameters
+    ----------
+    text : str
+        The attribute after substitution.
+
+    Returns
+    -------
+    str
+        The absolute namespace passed as ``__ns``, not yet validated (``check_names``).
     """
     if text != '/':
         text = text.rstrip('/')
@@ -343,6 +353,16 @@ def parse_launch_arguments(items) -> dict:
 
     Malformed there: no ``:=``, a leading ``:=`` (no name) and ``name:=`` with one ``:=`` and
     nothing after it. The last of two values of one name wins, as there.
+
+    Parameters
+    ----------
+    items : list of str
+        The command line's ``name:=value`` words.
+
+    Returns
+    -------
+    dict of str to str
+        Argument name to value.
 
     Raises
     ------
