@@ -8,6 +8,7 @@ import subprocess
 import sys
 import time
 
+import numpy as np
 import pytest
 
 from graph_testing import WORKSPACE, wait_for
@@ -205,7 +206,8 @@ def test_play_clock_publishes_the_bag_time_on_clock(tmp_path):
     assert all(5 * S <= v <= 6 * S for v in values)
     # one full pass between two jumps back: bag time runs at twice the wall time
     back = [i + 1 for i, (a, b) in enumerate(zip(values, values[1:])) if b < a]
-    (w0, c0), (w1, c1) = received[back[0]], received[back[1] - 1]
-    assert 1.5 < (c1 - c0) / S / (w1 - w0) < 2.5, received[back[0]:back[1]]
+    wall, bag_ns = np.array(received[back[0]:back[1]]).T
+    slope = np.polyfit(wall - wall[0], (bag_ns - bag_ns[0]) / S, 1)[0]  # a fit: delivery jitters
+    assert 1.5 < slope < 2.5, received[back[0]:back[1]]
     ticks = back[1] - back[0]                              # 0.5 s of wall time at 50 Hz
     assert 10 <= ticks <= 30, ticks
