@@ -56,7 +56,8 @@ def test_anticipations_follow_the_bag_clock(installed_workspace, tmp_path):
     with open(log_path, 'wb') as log:
         node_process = subprocess.Popen(
             [sys.executable, '-c', 'from anticipation_node.node import main; main()',
-             '--ros-args', '--params-file', str(ANTICIPATION / 'config' / 'anticipation_node.yaml'),
+             '--ros-args', '--params-file',
+             str(ANTICIPATION / 'config' / 'anticipation_node.yaml'),
              '-p', 'use_sim_time:=true', '-p', 'rate_hz:=2.0'],
             stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
     try:

@@ -243,7 +243,7 @@ def clock_qos():
 
 
 class _ClockTicks:
-    """``/clock`` messages at ``hz``, on the wall-offset grid k / hz, carrying a Timeline's time."""
+    """``/clock`` messages at ``hz`` on the wall-offset grid k / hz, with a Timeline's time."""
 
     def __init__(self, node, hz: float, timeline: Timeline):
         from rosgraph_msgs.msg import Clock
@@ -391,8 +391,9 @@ def main(argv=None) -> int:
                      help='seconds to wait for subscribers before the first message')
     ply.add_argument('--clock', type=float, nargs='?', const=DEFAULT_CLOCK_HZ, default=None,
                      metavar='HZ',
-                     help=f'also publish the bag time on /clock at HZ (default {DEFAULT_CLOCK_HZ:g}, '
-                          f'at most {MAX_CLOCK_HZ:g}), for nodes run with use_sim_time:=true')
+                     help=f'also publish the bag time on /clock at HZ (default '
+                          f'{DEFAULT_CLOCK_HZ:g}, at most {MAX_CLOCK_HZ:g}), for nodes run '
+                          'with use_sim_time:=true')
     inf = sub.add_parser('info', help='print what a bag holds')
     inf.add_argument('bag', type=Path)
     opts = parser.parse_args(argv)
