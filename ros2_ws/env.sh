@@ -27,6 +27,11 @@ export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-40}"
 export RMW_IMPLEMENTATION="${RMW_IMPLEMENTATION:-rmw_fastrtps_cpp}"
 # Large shared-memory segments (4.9 MB clouds) and UDP on loopback only; see the file.
 export FASTRTPS_DEFAULT_PROFILES_FILE="${FASTRTPS_DEFAULT_PROFILES_FILE:-$_hh_ws/config/fastdds_loopback.xml}"
+# One BLAS thread per process unless asked otherwise: every node already runs its callbacks
+# on executor threads, and the graph is five processes; OpenBLAS's default of one thread per
+# core oversubscribed the cores (anticipation_node fell from 116-130 to 50-110 anticipations
+# in one bag replay).  The benchmarks in docs/results are measured so.
+export OPENBLAS_NUM_THREADS="${OPENBLAS_NUM_THREADS:-1}"
 export HH_WORKSPACE="$_hh_ws"
 export HH_REPO_ROOT="$(dirname "$_hh_ws")"
 export SHARED_DATA_DIR="${SHARED_DATA_DIR:-$HH_REPO_ROOT/../shared/data}"

@@ -48,3 +48,9 @@ def test_a_posix_shell_is_told_to_use_bash():
     result = _shell(f'. {ENV_SH}', shell='sh')
     assert result.returncode == 1
     assert 'source it from bash' in result.stderr and 'setup.sh' not in result.stderr
+
+
+def test_one_blas_thread_per_process_unless_set():
+    assert _shell(f'source {ENV_SH}; echo $OPENBLAS_NUM_THREADS').stdout.split() == ['1']
+    kept = _shell(f'source {ENV_SH}; echo $OPENBLAS_NUM_THREADS', OPENBLAS_NUM_THREADS='2')
+    assert kept.stdout.split() == ['2'], kept.stderr
