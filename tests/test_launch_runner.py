@@ -273,8 +273,8 @@ def test_a_killed_runner_s_nodes_stop_cleanly(installed_workspace, tmp_path):
     # run_node takes a second one as "die now" (exit by the signal): importing rclpy for the
     # name checks had started two.
     assert threads == 1
-    # exited by itself (0, or 1 by the Jazzy pattern on an external shutdown), not killed
-    assert len(codes) == 2 and set(codes) <= {0, 1}, codes
+    # exited by itself, cleanly (run_node stops on SIGTERM as on SIGINT), not killed
+    assert codes == [0, 0], codes
 
 
 def test_nodes_are_started_from_the_main_thread_only():
