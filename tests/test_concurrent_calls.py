@@ -94,9 +94,10 @@ def _clients(client, srv_type, name, n):
     import rclpy
     node, executor = client
     clients = []
-    for i in range(n):
-        caller = rclpy.create_node(f"{name.strip('/').replace('/', '_')}_caller_{i}",
-                                   context=node.context)
+    for _ in range(n):   # names unique in the process (rosout warns of a second one)
+        caller = rclpy.create_node(
+            f"{name.strip('/').replace('/', '_')}_caller_{len(executor.get_nodes())}",
+            context=node.context)
         executor.add_node(caller)
         clients.append(caller.create_client(srv_type, name))
     for c in clients:
@@ -376,3 +377,33 @@ def test_a_parameter_change_during_a_goal_or_request_holds_from_the_next(client,
         set_placing(n_candidates=100, top_k=5)
     assert (_poses(during), during.message) == (_poses(alone), alone.message)
     assert 'of 30 simulated' in after.message and 'of 100 simulated' in alone.message
+
+
+
+@pytest.mark.parametrize('node_name', ['ilcrf_node', 'placing_node', 'sim_bridge'])
+def test_fifteen_requests_behind_a_long_one_are_all_answered(client, nodes, node_name):
+    # a service serves one at a time; its requests wait in its DDS queue, which kept rclpy's
+    # default 10: the oldest of 15 waiting ones were dropped unanswered
+    from scene_interfaces.srv import ArrangeObjects, GenerateScene, PlanPlacements
+    node, executor = client
+    srv_type, name, long, short = {
+        'ilcrf_node': (ArrangeObjects, 'arrange_objects',
+                       ArrangeObjects.Request(scene_json=_office(), object_classes=['book'],
+                                              counts=[40], seed=4),
+                       ArrangeObjects.Request(scene_json=_office(), object_classes=['monitor'],
+                                              seed=3)),
+        'placing_node': (PlanPlacements, 'plan_placements',
+                         _placing_request(1.0, 0.7, 'mug', True, 50),
+                         _placing_request(1.0, 0.7, 'mug', False)),
+        'sim_bridge': (GenerateScene, 'generate_scene',
+                       GenerateScene.Request(room_type='living_room', seed=3),
+                       GenerateScene.Request(room_type='bedroom', seed=5))}[node_name]
+    first, second = _clients(client, srv_type, name, 2)
+    alone = _first_call(executor, second, short)
+    _first_call(executor, first, short)   # after discovery
+    running = first.call_async(long)
+    futures = [second.call_async(short) for _ in range(15)]
+    answers = [_wait(executor, f) for f in futures]
+    assert _wait(executor, running).success
+    assert all(a.success and a.message == alone.message for a in answers)
+    assert nodes[node_name].poll() is None

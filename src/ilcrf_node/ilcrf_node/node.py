@@ -82,6 +82,10 @@ _PARAMETERS = {
 #: the cancel and parameter requests, which two waiting goals in two threads had blocked).
 MAX_ACTIVE_GOALS = 4
 
+#: Requests a service keeps waiting (rclpy's default is 10): it serves one at a time, and of
+#: 15 sent at once behind a long one the DDS queue dropped the oldest, unanswered.
+SERVICE_QUEUE = QoSProfile(depth=32)
+
 NOT_AVAILABLE = ('not available: scene labelling (LabelScene, thesis Sec. 5.1) is not '
                  'implemented in this release of ilcrf_node')
 
@@ -168,7 +172,8 @@ class IlcrfNode(Node):
         self.create_service(LabelScene, 'label_scene',
                             guarded(self._not_available, log, 'label_scene'))
         self.create_service(ArrangeObjects, 'arrange_objects',
-                            guarded(self._arrange, log, 'arrange_objects'), callback_group=slow)
+                            guarded(self._arrange, log, 'arrange_objects'), qos_profile=SERVICE_QUEUE,
+                            callback_group=slow)
         self._action = ActionServer(self, ArrangeObjectsAction, 'arrange_objects',
                                     execute_callback=self._execute_arrangement,
                                     goal_callback=self._on_goal,

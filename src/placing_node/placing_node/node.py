@@ -51,6 +51,7 @@ import pybullet as pb
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.node import Node
+from rclpy.qos import QoSProfile
 from scene_interfaces.msg import ObjectPlacement
 from scene_interfaces.srv import PlanPlacements
 
@@ -79,6 +80,10 @@ _PARAMETERS = {
                             "'parts' (convex parts of an octree) or 'cubes' (one 7.5 mm cube per 5 mm voxel)."),
 }
 
+
+#: Requests a service keeps waiting (rclpy's default is 10): it serves one at a time, and of
+#: 15 sent at once behind a long one the DDS queue dropped the oldest, unanswered.
+SERVICE_QUEUE = QoSProfile(depth=32)
 
 # Most candidates per request: every candidate moves every object point (up to 20,000) for its
 # features, so memory grows with n_candidates: 1,000 candidates of a 20,000-point object took
@@ -169,7 +174,7 @@ class PlacingNode(Node):
             guarded_parameters(self._on_set_parameters, log, SetParametersResult))
         guard_parameter_services(self, SetParametersResult)
         self.create_service(PlanPlacements, 'plan_placements',
-                            guarded(self._on_plan, log, 'plan_placements'),
+                            guarded(self._on_plan, log, 'plan_placements'), qos_profile=SERVICE_QUEUE,
                             callback_group=MutuallyExclusiveCallbackGroup())
         self.get_logger().info(f'ranking placements with {self.config.model_path} '
                                f'({len(self.model.tasks)} task models)')

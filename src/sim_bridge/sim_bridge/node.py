@@ -90,6 +90,9 @@ _PARAMETERS = {
 #: Latched: a late subscriber gets the last ground truth.
 LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
+#: Requests a service keeps waiting (rclpy's default is 10): it serves one at a time, and of
+#: 15 sent at once behind a long one the DDS queue dropped the oldest, unanswered.
+SERVICE_QUEUE = QoSProfile(depth=32)
 #: Largest object cloud check_placement_stability accepts, points (a whole Kinect frame
 #: is 307,200).
 MAX_CLOUD_POINTS = 310_000
@@ -187,7 +190,7 @@ class SimBridgeNode(Node):
                 (SetCameraPose, 'set_camera_pose', self._on_set_camera_pose),
                 (CheckPlacementStability, 'check_placement_stability', self._on_check_stability)):
             self.create_service(srv_type, name, guarded(callback, log, name),
-                                callback_group=services)
+                                qos_profile=SERVICE_QUEUE, callback_group=services)
         self.add_on_set_parameters_callback(
             guarded_parameters(self._on_set_parameters, log, SetParametersResult))
         guard_parameter_services(self, SetParametersResult)
