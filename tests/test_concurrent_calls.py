@@ -407,3 +407,23 @@ def test_fifteen_requests_behind_a_long_one_are_all_answered(client, nodes, node
     assert _wait(executor, running).success
     assert all(a.success and a.message == alone.message for a in answers)
     assert nodes[node_name].poll() is None
+
+
+def test_fifteen_goals_at_once_are_all_answered(client, nodes):
+    # the action's goal service kept rclpy's default queue of 10: 3 of 15 goals sent at once
+    # got no response (neither accepted nor rejected)
+    from action_msgs.msg import GoalStatus
+    from rclpy.action import ActionClient
+    from scene_interfaces.action import ArrangeObjects as ArrangeAction
+
+    from ilcrf_node.node import MAX_ACTIVE_GOALS
+    node, executor = client
+    action = ActionClient(node, ArrangeAction, 'arrange_objects')
+    assert action.wait_for_server(timeout_sec=30.0)
+    goal = ArrangeAction.Goal(scene_json=_office(), object_classes=['book'], counts=[20], seed=6)
+    _wait(executor, _send_goal(executor, action, goal).get_result_async())   # after discovery
+    handles = [_wait(executor, f, 30.0) for f in [action.send_goal_async(goal) for _ in range(15)]]
+    accepted = [h for h in handles if h.accepted]
+    assert MAX_ACTIVE_GOALS <= len(accepted) < len(handles)
+    for handle in accepted:
+        assert _wait(executor, handle.get_result_async()).status == GoalStatus.STATUS_SUCCEEDED

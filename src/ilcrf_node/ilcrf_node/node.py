@@ -178,6 +178,10 @@ class IlcrfNode(Node):
                                     execute_callback=self._execute_arrangement,
                                     goal_callback=self._on_goal,
                                     cancel_callback=lambda _goal: CancelResponse.ACCEPT,
+                                    # 3 of 15 goals sent at once got no response
+                                    goal_service_qos_profile=SERVICE_QUEUE,
+                                    cancel_service_qos_profile=SERVICE_QUEUE,
+                                    result_service_qos_profile=SERVICE_QUEUE,
                                     # reentrant: a cancel request must be served while a
                                     # goal executes; the lock serialises the sampler
                                     callback_group=ReentrantCallbackGroup())
