@@ -3,8 +3,9 @@
 Each node runs as its own process. Two clients calling one service at once get the answers
 they get one after the other (the services serialise; no state of one request reaches the
 other); a client process killed while its request or goal is served leaves the node serving
-the next one with no thread more; a parameter change during a long request or goal leaves
-that one as it started and holds for the next.
+the next one with no thread more; fifteen requests (or goals) sent at once behind a long one
+are all answered; a parameter change during a long request or goal leaves that one as it
+started and holds for the next.
 """
 from __future__ import annotations
 
