@@ -93,6 +93,7 @@ def _wait(executor, future, timeout=120.0):
 def _clients(client, srv_type, name, n):
     """``n`` clients of one service, each of its own node (spun by the test's executor)."""
     import rclpy
+    from rclpy.qos import QoSProfile
     node, executor = client
     clients = []
     for _ in range(n):   # names unique in the process (rosout warns of a second one)
@@ -100,7 +101,8 @@ def _clients(client, srv_type, name, n):
             f"{name.strip('/').replace('/', '_')}_caller_{len(executor.get_nodes())}",
             context=node.context)
         executor.add_node(caller)
-        clients.append(caller.create_client(srv_type, name))
+        # a queue of answers as deep as the services' queue of requests (see README)
+        clients.append(caller.create_client(srv_type, name, qos_profile=QoSProfile(depth=32)))
     for c in clients:
         assert c.wait_for_service(timeout_sec=30.0), f'{name} never appeared'
     return clients
@@ -417,9 +419,11 @@ def test_fifteen_goals_at_once_are_all_answered(client, nodes):
     from rclpy.action import ActionClient
     from scene_interfaces.action import ArrangeObjects as ArrangeAction
 
-    from ilcrf_node.node import MAX_ACTIVE_GOALS
+    from ilcrf_node.node import MAX_ACTIVE_GOALS, SERVICE_QUEUE
     node, executor = client
-    action = ActionClient(node, ArrangeAction, 'arrange_objects')
+    # the client's own queue of goal responses must hold 15 as well (11 rejections come at once)
+    action = ActionClient(node, ArrangeAction, 'arrange_objects',
+                          goal_service_qos_profile=SERVICE_QUEUE)
     assert action.wait_for_server(timeout_sec=30.0)
     goal = ArrangeAction.Goal(scene_json=_office(), object_classes=['book'], counts=[20], seed=6)
     _wait(executor, _send_goal(executor, action, goal).get_result_async())   # after discovery
