@@ -70,6 +70,7 @@ from pathlib import Path
 from perception_node.callback_guard import (guard_parameter_services, guarded, guarded_callback,
                                             guarded_parameters)
 from perception_node.run_node import run_node
+from perception_node.service_qos import SERVICE_QUEUE
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.node import Node
@@ -193,7 +194,7 @@ class AnticipationNode(Node):
                                  guarded_callback(self._on_object, log, 'object_tracks'), 10)
         self.create_service(Anticipate, 'anticipate',
                             guarded(self._on_anticipate, log, 'anticipate'),
-                            callback_group=MutuallyExclusiveCallbackGroup())
+                            qos_profile=SERVICE_QUEUE, callback_group=MutuallyExclusiveCallbackGroup())
         self._timer = self.create_timer(1.0 / self.config.rate_hz,
                                         guarded_callback(self._on_timer, log, 'anticipation timer'))
         threading.Thread(target=self._load_model, daemon=True).start()

@@ -51,6 +51,7 @@ from importlib import resources
 from perception_node.callback_guard import (guard_parameter_services, guarded, guarded_parameters,
                                             internal_error)
 from perception_node.run_node import run_node
+from perception_node.service_qos import SERVICE_QUEUE
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup, ReentrantCallbackGroup
@@ -82,9 +83,6 @@ _PARAMETERS = {
 #: the cancel and parameter requests, which two waiting goals in two threads had blocked).
 MAX_ACTIVE_GOALS = 4
 
-#: Requests a service keeps waiting (rclpy's default is 10): it serves one at a time, and of
-#: 15 sent at once behind a long one the DDS queue dropped the oldest, unanswered.
-SERVICE_QUEUE = QoSProfile(depth=32)
 
 NOT_AVAILABLE = ('not available: scene labelling (LabelScene, thesis Sec. 5.1) is not '
                  'implemented in this release of ilcrf_node')

@@ -46,6 +46,7 @@ from .segment_conversion import segments_to_msg
 from .callback_guard import (guard_parameter_services, guarded, guarded_callback,
                              guarded_parameters)
 from .run_node import run_node
+from .service_qos import SERVICE_QUEUE
 
 METHODS = {'region_growing': 'smoothness_region_growing',
            'plane_clustering': 'plane_removal_euclidean_clustering'}
@@ -165,7 +166,7 @@ class PerceptionNode(Node):
                                  guarded_callback(self._on_pose, log, 'camera/pose'), 10)
         self.create_service(SegmentCloud, 'segment_cloud',
                             guarded(self._on_segment_cloud, log, 'segment_cloud'),
-                            callback_group=MutuallyExclusiveCallbackGroup())
+                            qos_profile=SERVICE_QUEUE, callback_group=MutuallyExclusiveCallbackGroup())
         self._pose = None
         self._pending = None
         self._dropped = 0

@@ -8,7 +8,7 @@ from pathlib import Path
 import perception_node
 
 # Modules that are allowed to use ROS: the node, its main and the message conversions.
-ROS_MODULES = {'node', 'run_node', 'pointcloud2', 'segment_conversion', 'marker_conversion'}
+ROS_MODULES = {'node', 'run_node', 'service_qos', 'pointcloud2', 'segment_conversion', 'marker_conversion'}
 
 
 def test_algorithm_modules_import_with_rclpy_blocked():

@@ -51,12 +51,12 @@ import pybullet as pb
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.node import Node
-from rclpy.qos import QoSProfile
 from scene_interfaces.msg import ObjectPlacement
 from scene_interfaces.srv import PlanPlacements
 
 from perception_node.callback_guard import guard_parameter_services, guarded, guarded_parameters
 from perception_node.run_node import run_node
+from perception_node.service_qos import SERVICE_QUEUE
 from placing_node.cloud_models import CloudModelSettings
 from placing_node.clouds import PlacingInputError
 from placing_node.conversion import cloud_points, pose_msg
@@ -81,9 +81,6 @@ _PARAMETERS = {
 }
 
 
-#: Requests a service keeps waiting (rclpy's default is 10): it serves one at a time, and of
-#: 15 sent at once behind a long one the DDS queue dropped the oldest, unanswered.
-SERVICE_QUEUE = QoSProfile(depth=32)
 
 # Most candidates per request: every candidate moves every object point (up to 20,000) for its
 # features, so memory grows with n_candidates: 1,000 candidates of a 20,000-point object took

@@ -44,6 +44,7 @@ from perception_node.pointcloud2 import cloud_to_arrays
 from perception_node.callback_guard import (guard_parameter_services, guarded, guarded_callback,
                                             guarded_parameters)
 from perception_node.run_node import run_node
+from perception_node.service_qos import SERVICE_QUEUE
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.exceptions import InvalidHandle
@@ -90,9 +91,6 @@ _PARAMETERS = {
 #: Latched: a late subscriber gets the last ground truth.
 LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
-#: Requests a service keeps waiting (rclpy's default is 10): it serves one at a time, and of
-#: 15 sent at once behind a long one the DDS queue dropped the oldest, unanswered.
-SERVICE_QUEUE = QoSProfile(depth=32)
 #: Largest object cloud check_placement_stability accepts, points (a whole Kinect frame
 #: is 307,200).
 MAX_CLOUD_POINTS = 310_000
