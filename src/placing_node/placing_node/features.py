@@ -18,7 +18,12 @@ For every candidate ``(R, t)`` the object cloud ``O`` is placed as
 
 Everything is vectorised over candidates: area points are paired with the
 candidates whose neighbourhood they fall in, and per-candidate statistics are
-grouped reductions over those pairs.  Convex hulls in the x-y plane are
+grouped reductions over those pairs.  The pairs come from an x-y grid of the
+area points (only the points in the cells a candidate's box meets are tested,
+so a large table costs what its part near the object costs) and are kept as
+one array per coordinate, sorted by candidate and area point as testing every
+point against every candidate would give them, so that ties (flat tables) are
+broken as they were.  Convex hulls in the x-y plane are
 represented by their support function in ``hull_directions`` directions
 (the polygon circumscribing the hull with those edge normals), which is
 exact for rotations by multiples of ``2 pi / hull_directions``.
@@ -26,6 +31,7 @@ exact for rotations by multiples of ``2 pi / hull_directions``.
 
 from dataclasses import dataclass
 from types import MappingProxyType
+from typing import NamedTuple
 
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError
@@ -147,6 +153,133 @@ def _check_settings(s):
                          f'{s.max_object_points}')
 
 
+class _Pairs(NamedTuple):
+    """Candidate-area point pairs, sorted by candidate, then by area point index.
+
+    Attributes
+    ----------
+    c : (m,) int64, candidate of each pair
+    x, y, z : (m,) float64, metres, coordinates of its area point
+    """
+
+    c: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    z: np.ndarray
+
+    @property
+    def coords(self):
+        """``(x, y, z)``, the area points' coordinates."""
+        return self.x, self.y, self.z
+
+    def select(self, keep):
+        """The pairs where ``keep`` ((m,) bool) is true, in the same order."""
+        return _Pairs(*(a[keep] for a in self))
+
+
+class _AreaGrid:
+    """Area points bucketed in square x-y cells, to pair them with candidate boxes without testing all.
+
+    Parameters
+    ----------
+    points : (m, 3) float64, metres
+    cell : float, metres, side of the cells (> 0)
+    """
+
+    # boxes are widened by 1 micrometre, so that the callers' exact tests, rounded
+    # differently, cannot hold a point the cells left out
+    margin = 1e-6
+
+    def __init__(self, points, cell):
+        self.cell = cell
+        self.origin, self.top = points[:, :2].min(axis=0), points[:, :2].max(axis=0)
+        self.shape = np.floor((self.top - self.origin) / cell).astype(np.int64) + 1
+        key = self._cells(points[:, :2])
+        key = key[:, 0] * self.shape[1] + key[:, 1]
+        self.order = np.argsort(key, kind='stable')
+        self.starts = np.concatenate([[0], np.cumsum(np.bincount(key, minlength=int(self.shape.prod())))])
+        self.xyz = tuple(np.ascontiguousarray(points[:, k]) for k in range(3))
+
+    @classmethod
+    def for_boxes(cls, points, half_widths, per_box=8, per_point=4):
+        """A grid with ``per_box`` cells across the median box (half widths (n, 2), metres).
+
+        A box then meets about ``per_box + 1`` cells along each axis, and its
+        pairs are about ``(1 + 1 / per_box)^2`` times those inside it; the cells
+        are enlarged where there would be more than ``per_point`` cells per area
+        point (a sparse cloud spread wide), which bounds the memory.
+        """
+        cell = 2.0 * float(np.median(np.min(half_widths, axis=1))) / per_box
+        cells = np.prod(np.floor(np.ptp(points[:, :2], axis=0) / cell) + 1)
+        if cells > per_point * len(points):
+            cell *= np.sqrt(cells / (per_point * len(points)))
+        return cls(points, cell)
+
+    def _cells(self, xy):
+        return np.clip(np.floor((xy - self.origin) / self.cell), 0, self.shape - 1).astype(np.int64)
+
+    def pairs(self, lo, hi):
+        """Pairs of the candidates with the points in the cells that their x-y boxes meet.
+
+        Parameters
+        ----------
+        lo, hi : (n, 2) float64, metres, corners of candidate ``c``'s box (``lo <= hi``;
+            widened by ``margin``)
+
+        Returns
+        -------
+        _Pairs
+            Every point inside box ``c`` is paired with ``c`` (and some outside it:
+            the callers apply their exact tests), in the order that
+            ``np.nonzero`` of a candidate x point mask would give.
+        """
+        n_points = len(self.order)
+        lo, hi = lo - self.margin, hi + self.margin
+        b0, b1 = self._cells(lo), self._cells(hi)
+        # one run of consecutive cells per candidate and grid row; none for a box away from the cloud
+        away = np.any((hi < self.origin) | (lo > self.top), axis=1)
+        rows = np.where(away, 0, b1[:, 0] - b0[:, 0] + 1)
+        run_c = np.repeat(np.arange(len(lo)), rows)
+        row = np.arange(len(run_c)) - np.repeat(np.cumsum(rows) - rows, rows) + b0[run_c, 0]
+        start = self.starts[row * self.shape[1] + b0[run_c, 1]]
+        length = self.starts[row * self.shape[1] + b1[run_c, 1] + 1] - start
+        pos = np.arange(length.sum()) + np.repeat(start - (np.cumsum(length) - length), length)
+        # the runs come candidate after candidate; sort each candidate's points
+        # into the cloud's order (32-bit keys sort twice as fast, and mostly suffice)
+        dtype = np.int32 if len(lo) * n_points < 2 ** 31 else np.int64
+        c = np.repeat(run_c.astype(dtype), length)
+        key = c * dtype(n_points) + self.order[pos].astype(dtype)
+        key.sort()
+        i = key - c * dtype(n_points)
+        return _Pairs(c.astype(np.int64), *(a[i] for a in self.xyz))
+
+
+class _Columns(ColumnIndex):
+    """A :class:`ColumnIndex` answering both column queries with one search."""
+
+    def fractions(self, points):
+        """Shares of each candidate's points with an area point below and above them in their column.
+
+        Parameters
+        ----------
+        points : (n, n_o, 3) float64, metres
+
+        Returns
+        -------
+        above : (n,) float, share with an area point at or below them (the object is above the area)
+        below : (n,) float, share with an area point above them (the object is below the area)
+
+        Same as ``isfinite(highest_below(points)).mean(axis=1)`` and ``isfinite(lowest_above(...))``.
+        """
+        col, inside, q = self._query(points)
+        idx = np.searchsorted(self.keys, q, side='right')
+        k = self.keys[np.clip(idx - 1, 0, None)]
+        under = (idx >= 1) & inside & (np.floor(k / 100.0) == col)
+        k = self.keys[np.clip(idx, 0, len(self.keys) - 1)]
+        over = (idx < len(self.keys)) & inside & (np.floor(k / 100.0) == col)
+        return under.mean(axis=1), over.mean(axis=1)
+
+
 def placement_features(object_points, area_points, rotations, translations, settings=FeatureSettings()):
     """Features of candidate placements (thesis Sec. 7.4.1).
 
@@ -180,12 +313,16 @@ def placement_features(object_points, area_points, rotations, translations, sett
     if s.area_voxel > 0:
         area_points = voxel_downsample(area_points, s.area_voxel)
     n = len(rotations)
-    placed = np.einsum('nij,pj->npi', rotations, obj) + translations[:, None, :]
-    pmin, pmax = placed.min(axis=1), placed.max(axis=1)
+    # O' as one (n, n_o) array per coordinate, so that reductions over the points run along rows
+    xyz = np.einsum('nij,pj->inp', rotations, obj) + translations.T[:, :, None]
+    placed = xyz.transpose(1, 2, 0)  # (n, n_o, 3) view
+    # the centroid summed point after point (a running sum), as numpy sums placed.mean(axis=1)
+    centroid = (np.cumsum(xyz, axis=2)[:, :, -1] / xyz.shape[2]).T
+    pmin, pmax = xyz.min(axis=2).T, xyz.max(axis=2).T
     extent = np.maximum(pmax - pmin, 1e-3)
-    centroid = placed.mean(axis=1)
     height = np.maximum(extent[:, 2], 0.005)
-    rho = np.maximum(np.linalg.norm(placed[..., :2] - centroid[:, None, :2], axis=2).max(axis=1), 1e-3)
+    dxy2 = (xyz[0] - centroid[:, 0:1]) ** 2 + (xyz[1] - centroid[:, 1:2]) ** 2
+    rho = np.maximum(np.sqrt(dxy2.max(axis=1)), 1e-3)
 
     # pair each area point with the candidates whose cage box or histogram cylinder holds it
     cb = 0.5 * (pmin + pmax)
@@ -193,42 +330,50 @@ def placement_features(object_points, area_points, rotations, translations, sett
     hist_r = rho * s.n_rho / (s.n_rho - 2)
     reach = np.maximum(np.abs(centroid[:, :2] - cb[:, :2]) + half[:, :2], hist_r[:, None])
     zreach = np.maximum(half[:, 2], 0.5 * s.n_z / (s.n_z - 2) * height)
-    ax, ay, az = (area_points[None, :, k] for k in range(3))
-    near = ((np.abs(ax - centroid[:, 0:1]) <= reach[:, 0:1]) & (np.abs(ay - centroid[:, 1:2]) <= reach[:, 1:2])
-            & (np.abs(az - cb[:, 2:3]) <= zreach[:, None]))
-    ci, ti = np.nonzero(near)
-    x = area_points[ti]
+    grid = _AreaGrid.for_boxes(area_points, reach)
+    near = grid.pairs(centroid[:, :2] - reach, centroid[:, :2] + reach)
+    c = near.c
+    near = near.select((np.abs(near.x - centroid[:, 0][c]) <= reach[:, 0][c])
+                       & (np.abs(near.y - centroid[:, 1][c]) <= reach[:, 1][c])
+                       & (np.abs(near.z - cb[:, 2][c]) <= zreach[c]))
 
-    contact, lowest_contact = _contact_features(placed, obj, rotations, translations, area_points,
-                                                x, ci, n, pmin, extent, centroid, rho, s)
+    contact, lowest_contact = _contact_features(placed, xyz, obj, rotations, translations, area_points,
+                                                near, n, pmin, centroid, rho, s)
     # the relative-height cylinder: centred at the lowest contact, just covering O'
-    radius = np.maximum(np.sqrt(((placed[..., :2] - lowest_contact[:, None, :2]) ** 2).sum(axis=2).max(axis=1)),
-                        1e-3)
-    incyl = (((ax - lowest_contact[:, 0:1]) ** 2 + (ay - lowest_contact[:, 1:2]) ** 2 <= radius[:, None] ** 2)
-             & (np.abs(az - cb[:, 2:3]) <= half[:, 2:3]))
-    yc, yt = np.nonzero(incyl)
-    caging = _caging_features(x, ci, area_points[yt], yc, n, pmin, pmax, extent, height, lowest_contact,
-                              radius, s)
-    hist = _histogram_features(placed, x, ci, n, pmin, pmax, centroid, height, rho, s)
+    radius = np.maximum(np.sqrt(((xyz[0] - lowest_contact[:, 0:1]) ** 2
+                                 + (xyz[1] - lowest_contact[:, 1:2]) ** 2).max(axis=1)), 1e-3)
+    cyl = grid.pairs(lowest_contact[:, :2] - radius[:, None], lowest_contact[:, :2] + radius[:, None])
+    c = cyl.c
+    cyl = cyl.select(((cyl.x - lowest_contact[:, 0][c]) ** 2 + (cyl.y - lowest_contact[:, 1][c]) ** 2
+                      <= (radius ** 2)[c]) & (np.abs(cyl.z - cb[:, 2][c]) <= half[:, 2][c]))
+    caging = _caging_features(near, cyl, n, pmin, pmax, extent, height, lowest_contact, radius, s)
+    hist = _histogram_features(xyz, near, n, pmin, pmax, centroid, height, rho, s)
     return np.concatenate([contact, caging, hist], axis=1)
 
 
-def _contact_features(placed, obj, rotations, translations, area_points, x, ci, n, pmin, extent,
-                      centroid, rho, s):
-    """12 supporting-contact features and the lowest contact point (n, 3)."""
-    # lower envelope of each placed object on an x-y grid
+def _contact_features(placed, xyz, obj, rotations, translations, area_points, near, n, pmin, centroid,
+                      rho, s):
+    """12 supporting-contact features and the lowest contact point (n, 3).
+
+    ``placed`` is the placed object (n, n_o, 3) and ``xyz`` the same as one
+    (n, n_o) array per coordinate; ``near`` pairs area points with the candidates.
+    """
+    # lower envelope of each placed object on an x-y grid, flattened to (n * gx * gy,)
     cell = s.contact_cell
-    g = np.floor((placed[..., :2] - pmin[:, None, :2]) / cell).astype(np.int64)
-    gx, gy = int(g[..., 0].max()) + 1, int(g[..., 1].max()) + 1
-    low = np.full((n, gx, gy), np.inf)
-    cand = np.repeat(np.arange(n), placed.shape[1])
-    np.minimum.at(low, (cand, g[..., 0].ravel(), g[..., 1].ravel()), placed[..., 2].ravel())
-    gt = np.floor((x[:, :2] - pmin[ci, :2]) / cell).astype(np.int64)
-    inside = np.all(gt >= 0, axis=1) & (gt[:, 0] < gx) & (gt[:, 1] < gy)
-    c = np.full(len(x), np.inf)
-    c[inside] = low[ci[inside], gt[inside, 0], gt[inside, 1]] - x[inside, 2]
-    valid = np.isfinite(c) & (c >= -s.contact_tolerance)
-    vc, vx, vd = ci[valid], x[valid], c[valid]
+    gi = np.floor((xyz[0] - pmin[:, 0:1]) / cell).astype(np.int64)
+    gj = np.floor((xyz[1] - pmin[:, 1:2]) / cell).astype(np.int64)
+    gx, gy = int(gi.max()) + 1, int(gj.max()) + 1
+    low = np.full(n * gx * gy, np.inf)
+    np.minimum.at(low, ((np.arange(n)[:, None] * gx + gi) * gy + gj).ravel(), xyz[2].ravel())
+    # the area points under it: their vertical distance to the envelope's cell
+    ti = np.floor((near.x - pmin[:, 0][near.c]) / cell).astype(np.int64)
+    tj = np.floor((near.y - pmin[:, 1][near.c]) / cell).astype(np.int64)
+    inside = (ti >= 0) & (tj >= 0) & (ti < gx) & (tj < gy)
+    under = near.select(inside)
+    gap = low[(under.c * gx + ti[inside]) * gy + tj[inside]] - under.z
+    valid = np.isfinite(gap) & (gap >= -s.contact_tolerance)
+    vc, vd = under.c[valid], gap[valid]
+    vx = np.column_stack([a[valid] for a in under.coords])
     # the top 5% of the area points under the object, by vertical distance
     order = np.lexsort((vd, vc))
     vc, vx, vd = vc[order], vx[order], vd[order]
@@ -257,13 +402,11 @@ def _contact_features(placed, obj, rotations, translations, area_points, x, ci, 
     com_dist = np.where(has, np.min(h_con - centroid[:, :2] @ dirs.T, axis=1), -rho)
     hull = _hull_vertices(obj)
     placed_hull = np.einsum('nij,pj->npi', rotations[:, :2, :], hull) + translations[:, None, :2]
-    h_obj = np.max(placed_hull @ dirs.T, axis=1)
+    h_obj = np.max((placed_hull.reshape(-1, 2) @ dirs.T).reshape(n, len(hull), -1), axis=1)
     area_ratio = np.where(has, _polygon_area(np.where(has[:, None], h_con, 0.0), angles)
                           / np.maximum(_polygon_area(h_obj, angles), 1e-12), 0.0)
 
-    index = ColumnIndex(area_points, s.column)
-    above = np.isfinite(index.highest_below(placed)).mean(axis=1)
-    below = np.isfinite(index.lowest_above(placed)).mean(axis=1)
+    above, below = _Columns(area_points, s.column).fractions(placed)
 
     # the lowest contact point, centre of the relative-height cylinder
     low_idx = np.full(n, -1)
@@ -278,23 +421,30 @@ def _contact_features(placed, obj, rotations, translations, area_points, x, ci, 
     return feats, lowest
 
 
-def _caging_features(x, ci, xc, yc, n, pmin, pmax, extent, height, lowest, radius, s):
+def _zone(d, inner):
+    """0, 1 or 2 ((m,) int64) where the offset d (m,) from the cage centre is below -inner, within, above."""
+    return (d >= -inner).astype(np.int64) + (d > inner)
+
+
+def _caging_features(near, cyl, n, pmin, pmax, extent, height, lowest, radius, s):
     """37 caging features: 9 region heights, 12 distances (Eq. 7.1), relative-height histogram.
 
-    ``x, ci`` pair area points with candidates near their cage box; ``xc, yc``
-    pair them with the candidates whose relative-height cylinder holds them.
+    ``near`` pairs area points with the candidates near their cage box; ``cyl``
+    pairs them with the candidates whose relative-height cylinder holds them.
     """
     centre = 0.5 * (pmin + pmax)
     half = 0.5 * s.cage_scale * extent
     inner = 0.5 * s.cage_center * extent
-    d = x - centre[ci]
-    inbox = np.all(np.abs(d) <= half[ci], axis=1)
-    bc, bx, bd = ci[inbox], x[inbox], d[inbox]
-    ib = inner[bc]
-    zone = (bd >= -ib).astype(np.int64) + (bd > ib)
-    zi, zj, zk = zone[:, 2], zone[:, 0], zone[:, 1]
+    c = near.c
+    d = [a - centre[:, k][c] for k, a in enumerate(near.coords)]
+    inbox = ((np.abs(d[0]) <= half[:, 0][c]) & (np.abs(d[1]) <= half[:, 1][c])
+             & (np.abs(d[2]) <= half[:, 2][c]))
+    box = near.select(inbox)
+    bc = box.c
+    # zone 0, 1, 2 along each axis: below, inside and above the centre zone
+    zj, zk, zi = (_zone(dk[inbox], inner[:, k][bc]) for k, dk in enumerate(d))
     bottom = centre[:, 2] - half[:, 2]
-    heights = _group_reduce(np.maximum, bx[:, 2] - bottom[bc], bc * 9 + 3 * zj + zk, 9 * n, 0.0)
+    heights = _group_reduce(np.maximum, box.z - bottom[bc], bc * 9 + 3 * zj + zk, 9 * n, 0.0)
     heights = heights.reshape(n, 9)
     # Eq. 7.1: horizontal gaps between the object and the area on the four sides, per level
     gap_default = 0.5 * (s.cage_scale - 1.0) * extent
@@ -302,7 +452,7 @@ def _caging_features(x, ci, xc, yc, n, pmin, pmax, extent, height, lowest, radiu
     for side, (axis, zsel, sign) in enumerate([(0, zj == 0, -1), (0, zj == 2, 1),
                                                (1, zk == 0, -1), (1, zk == 2, 1)]):
         g = bc[zsel] * 3 + zi[zsel]
-        coord = bx[zsel, axis]
+        coord = box.coords[axis][zsel]
         if sign < 0:
             far = _group_reduce(np.maximum, coord, g, 3 * n, -np.inf).reshape(n, 3)
             gap = pmin[:, axis, None] - far
@@ -310,37 +460,43 @@ def _caging_features(x, ci, xc, yc, n, pmin, pmax, extent, height, lowest, radiu
             far = _group_reduce(np.minimum, coord, g, 3 * n, np.inf).reshape(n, 3)
             gap = far - pmax[:, axis, None]
         dist[:, :, side] = np.where(np.isfinite(gap), gap, gap_default[:, axis, None])
-    # relative heights on a polar grid centred at the lowest contact (pairs xc, yc)
-    rel = xc[:, :2] - lowest[yc, :2]
-    yr = np.hypot(rel[:, 0], rel[:, 1])
-    yz = xc[:, 2]
-    theta = np.arctan2(rel[:, 1], rel[:, 0])
-    top = np.full(n, -1)
+    # relative heights on a polar grid centred at the lowest contact, turned so
+    # that the highest point of the area in the cylinder is at azimuth 0
+    yc = cyl.c
+    rel_x, rel_y = cyl.x - lowest[:, 0][yc], cyl.y - lowest[:, 1][yc]
+    yr = np.hypot(rel_x, rel_y)
+    theta = np.arctan2(rel_y, rel_x)
+    phase = np.zeros(n)
     if len(yc):
-        order = np.lexsort((yz, yc))
-        top[yc[order]] = order  # last write per group: its highest point
-    phase = np.where(top >= 0, theta[np.maximum(top, 0)], 0.0) if len(yc) else np.zeros(n)
+        # the highest pair per candidate, the last of them where several are as high
+        at_top = np.flatnonzero(cyl.z == _group_reduce(np.maximum, cyl.z, yc, n, -np.inf)[yc])
+        top = np.full(n, -1)
+        np.maximum.at(top, yc[at_top], at_top)
+        phase = np.where(top >= 0, theta[np.maximum(top, 0)], 0.0)
     wedge = 2 * np.pi / s.n_theta
     ia = np.floor(np.mod(theta - phase[yc] + 1e-9, 2 * np.pi) / wedge).astype(int) % s.n_theta
     ir = np.minimum((yr / radius[yc] * s.n_r).astype(int), s.n_r - 1)
     cells = s.n_r * s.n_theta
-    relh = _group_reduce(np.maximum, (yz - lowest[yc, 2]) / height[yc],
+    relh = _group_reduce(np.maximum, (cyl.z - lowest[:, 2][yc]) / height[yc],
                          yc * cells + ir * s.n_theta + ia, n * cells, -np.inf)
     relh = np.where(np.isfinite(relh), relh, 0.0).reshape(n, cells)
     return np.concatenate([heights, dist.reshape(n, 12), relh], axis=1)
 
 
-def _histogram_features(placed, x, ci, n, pmin, pmax, centroid, height, rho, s):
-    """96 histogram features: object and area counts on an n_z x n_rho cylinder, and ratios."""
+def _histogram_features(xyz, near, n, pmin, pmax, centroid, height, rho, s):
+    """96 histogram features: object and area counts on an n_z x n_rho cylinder, and ratios.
+
+    ``xyz`` is the placed object as one (n, n_o) array per coordinate; ``near``
+    pairs area points with the candidates.
+    """
     radius = rho * s.n_rho / (s.n_rho - 2)
     tall = height * s.n_z / (s.n_z - 2)
     zc = 0.5 * (pmin[:, 2] + pmax[:, 2])
     cells = s.n_z * s.n_rho
 
-    def counts(points_xy, points_z, groups):
-        c = centroid[groups]
-        r = np.hypot(points_xy[:, 0] - c[:, 0], points_xy[:, 1] - c[:, 1]) / radius[groups]
-        h = (points_z - zc[groups]) / tall[groups] + 0.5
+    def counts(x, y, z, groups):
+        r = np.hypot(x - centroid[:, 0][groups], y - centroid[:, 1][groups]) / radius[groups]
+        h = (z - zc[groups]) / tall[groups] + 0.5
         ok = (r <= 1.0 + 1e-9) & (h >= -1e-9) & (h <= 1.0 + 1e-9)
         r, h = r[ok], h[ok]
         # a point on a bin boundary belongs to the bin nearer the cylinder's
@@ -352,9 +508,9 @@ def _histogram_features(placed, x, ci, n, pmin, pmax, centroid, height, rho, s):
         return np.bincount(groups[ok] * cells + iz * s.n_rho + ir,
                            minlength=n * cells).reshape(n, cells)
 
-    cand = np.repeat(np.arange(n), placed.shape[1])
-    h_obj = counts(placed[..., :2].reshape(-1, 2), placed[..., 2].ravel(), cand).astype(float)
-    h_area = counts(x[:, :2], x[:, 2], ci).astype(float)
+    cand = np.repeat(np.arange(n), xyz.shape[2])
+    h_obj = counts(*(a.ravel() for a in xyz), cand).astype(float)
+    h_area = counts(near.x, near.y, near.z, near.c).astype(float)
     ratio = np.where(h_area > 0, np.minimum(h_obj / np.maximum(h_area, 1.0), s.max_ratio),
                      np.where(h_obj > 0, s.max_ratio, 0.0))
     return np.concatenate([h_obj, h_area, ratio], axis=1)

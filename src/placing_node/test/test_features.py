@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
+from placing_node import features
 from placing_node.clouds import PlacingInputError
 from placing_node.features import (CAGING, CONTACT, HISTOGRAM, FeatureSettings, feature_names,
                                    placement_features)
@@ -166,3 +167,84 @@ def test_a_candidate_far_from_the_area_gets_finite_defaults():
     assert np.all(np.isfinite(f))
     assert f[0] == pytest.approx(FeatureSettings().no_contact_distance)  # no support below
     assert f[10] == 0.0 and f[32 + 49:64 + 49].sum() == 0.0  # nothing of the area around it
+
+
+def test_ties_in_the_falling_distance_go_to_the_earlier_area_points():
+    # the 16 floor points under the slab are all 5 mm below it; the default 5 % makes
+    # k = max(3, ceil(0.05 * 16)) = 3 contacts, the first three in the area cloud's order
+    floor = _grid(0.1, 0.01, 0.0)  # row by row in y, x fastest
+    settings = FeatureSettings(area_voxel=0.0)
+    pose = np.eye(3)[None], np.array([[0.0, 0.0, 0.015]])
+    first = placement_features(_slab(), floor, *pose, settings)[0]
+    last = placement_features(_slab(), floor[::-1], *pose, settings)[0]
+    for f in (first, last):
+        assert f[0] == pytest.approx(0.005)
+        assert f[1] == pytest.approx(2 / 3 * 1e-4)  # three points 1 cm apart on a line: x or y of 2/3 cm^2
+        np.testing.assert_allclose(f[3:6], [2 / 3 * 1e-4, 0.0, 0.0], atol=1e-15)
+    # contacts (-1, 0, 1; -1) cm: the centroid is 1 cm from their segment; reversed,
+    # (2, 1, 0; 2) cm: 2 cm
+    assert first[8] == pytest.approx(-0.01)
+    assert last[8] == pytest.approx(-0.02)
+
+
+def _one_cell(cls, points, half_widths):
+    return cls(points, 1e3)  # one cell: every area point tested against every candidate
+
+
+def _fine(cls, points, half_widths):
+    return cls(points, 1e-3)
+
+
+def _flat_table_scene():
+    floor = _grid(0.1, 0.005, 0.0)
+    rot = Rotation.from_euler('xyz', [[0, 0, 0], [np.pi / 2, 0, 0.3], [0.1, 0.2, 0], [0, 0, 0]]).as_matrix()
+    trans = np.array([[0.0, 0.0, 0.015], [0.031, -0.02, 0.024], [-0.07, 0.06, 0.02], [5.0, 0.0, 0.015]])
+    return _slab(), floor, rot, trans
+
+
+@pytest.mark.parametrize('scene', [_scene, _flat_table_scene])
+def test_the_area_grid_changes_no_feature(scene, monkeypatch):
+    obj, area, rot, trans = scene()
+    settings = FeatureSettings(area_voxel=0.0)
+    default = placement_features(obj, area, rot, trans, settings)
+    for grid in (_one_cell, _fine):
+        monkeypatch.setattr(features._AreaGrid, 'for_boxes', classmethod(grid))
+        np.testing.assert_array_equal(placement_features(obj, area, rot, trans, settings), default)
+
+
+def test_a_candidates_features_do_not_depend_on_the_others():
+    # (the grid's cells are sized by the batch's median box) up to the last bit of
+    # the support functions, matrix products that BLAS computes by size-dependent kernels
+    for obj, area, rot, trans in (_scene(), _flat_table_scene()):
+        together = placement_features(obj, area, rot, trans)
+        alone = np.concatenate([placement_features(obj, area, rot[i:i + 1], trans[i:i + 1])
+                                for i in range(len(rot))])
+        np.testing.assert_allclose(together, alone, rtol=1e-12, atol=1e-15)
+
+
+def test_area_grid_pairs_hold_every_point_of_each_box_in_the_clouds_order():
+    rng = np.random.default_rng(7)
+    points = np.column_stack([rng.uniform(-0.5, 0.5, (3000, 2)), rng.normal(0, 0.01, 3000)])
+    # 40 random boxes, one away from the cloud, one holding all of it
+    centre = np.concatenate([rng.uniform(-0.6, 0.6, (40, 2)), [[3.0, 3.0], [0.0, 0.0]]])
+    half = np.concatenate([rng.uniform(0.0, 0.2, (40, 2)), [[0.1, 0.1], [2.0, 2.0]]])
+    pairs = features._AreaGrid.for_boxes(points, half).pairs(centre - half, centre + half)
+    index = {p: k for k, p in enumerate(points[:, 0].tolist())}  # the x are distinct
+    i = np.array([index[x] for x in pairs.x.tolist()])
+    np.testing.assert_array_equal(points[i], np.column_stack(pairs.coords))
+    inside = np.all(np.abs(points[None, :, :2] - centre[:, None]) <= half[:, None], axis=2)
+    assert set(zip(*np.nonzero(inside))) <= set(zip(pairs.c.tolist(), i.tolist()))
+    assert len(i) < 1.5 * inside.sum()  # the cells left out most of the 42 x 3000 tests
+    assert np.all(np.diff(pairs.c * len(points) + i) > 0)  # by candidate, then as in the cloud
+    assert np.sum(pairs.c == 40) == 0 and np.sum(pairs.c == 41) == len(points)
+
+
+def test_one_column_search_answers_both_column_queries():
+    rng = np.random.default_rng(3)
+    area = np.column_stack([rng.uniform(0, 0.2, (500, 2)), rng.uniform(0, 0.05, 500)])
+    query = np.concatenate([rng.uniform(-0.05, 0.25, (7, 60, 2)), rng.uniform(-0.02, 0.07, (7, 60, 1))], axis=2)
+    index = features._Columns(area, 0.005)
+    above, below = index.fractions(query)
+    np.testing.assert_array_equal(above, np.isfinite(index.highest_below(query)).mean(axis=1))
+    np.testing.assert_array_equal(below, np.isfinite(index.lowest_above(query)).mean(axis=1))
+    assert 0 < above.min() and below.max() < 1
