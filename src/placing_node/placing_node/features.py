@@ -19,11 +19,11 @@ For every candidate ``(R, t)`` the object cloud ``O`` is placed as
 Everything is vectorised over candidates: area points are paired with the
 candidates whose neighbourhood they fall in, and per-candidate statistics are
 grouped reductions over those pairs.  The pairs come from an x-y grid of the
-area points (only the points in the cells a candidate's box meets are tested,
-so a large table costs what its part near the object costs) and are kept as
-one array per coordinate, sorted by candidate and area point as testing every
-point against every candidate would give them, so that ties (flat tables) are
-broken as they were.  Convex hulls in the x-y plane are
+area points: only the points in the cells a candidate's box meets are tested,
+so pairing with a large table costs what its part near the object costs.  They
+are kept as one array per coordinate, sorted by candidate and area point as
+testing every point against every candidate would give them, so that ties
+(flat tables) are broken as they were.  Convex hulls in the x-y plane are
 represented by their support function in ``hull_directions`` directions
 (the polygon circumscribing the hull with those edge normals), which is
 exact for rotations by multiples of ``2 pi / hull_directions``.
