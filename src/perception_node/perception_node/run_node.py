@@ -12,9 +12,10 @@ the same way (its traceback at debug level); any other exception keeps its trace
 
 **Stopping.**  SIGINT (Ctrl-C, ``ros2 launch``) and SIGTERM stop the node the same way:
 no new callback starts, the callbacks already running or taken from the wait set finish
-(a service being answered sends its answer, a message being processed is published),
-then the node is destroyed and rclpy shut down, and the process exits with 0.  A second
-signal during that wait ends the process at once (the operating system's default action).
+(a service being answered sends its answer, an action goal its result, a message being
+processed is published), then the node is destroyed and rclpy shut down, and the process
+exits with 0.  A second signal during that wait ends the process at once (the operating
+system's default action).
 
 rclpy's own signal handlers (``rclpy.init``'s default) are not installed, because with
 them a stop loses work: they shut the context down inside the signal handler, before the
@@ -31,13 +32,15 @@ import signal
 import sys
 import threading
 import traceback
+from concurrent import futures
 from concurrent.futures import ThreadPoolExecutor
 
 import rclpy
 from rclpy.exceptions import (InvalidParameterTypeException, InvalidParameterValueException,
                               NameValidationException)
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
-from rclpy.executors import ExternalShutdownException, ShutdownException, SingleThreadedExecutor
+from rclpy.executors import (ExternalShutdownException, ShutdownException,
+                             SingleThreadedExecutor, TimeoutException)
 from rclpy.signals import SignalHandlerOptions
 
 #: What a node's ``__init__`` raises for start-up parameters it refuses.
@@ -91,7 +94,10 @@ def run_node(make_node, name, num_threads=2, args=None):
     except ExternalShutdownException:
         sys.exit(1)
     finally:
-        # The callbacks running or taken finish with the node and the context still valid.
+        # The callbacks running or taken finish with the node and the context still valid,
+        # and so do the tasks they hand the executor (an action goal's result response).
+        if executor is not None:
+            finish_callbacks(executor, pool, running)
         pool.shutdown(wait=True)
         for task in running:
             if task.done() and task.exception() is not None:
@@ -139,6 +145,49 @@ def spin_until_stopped(executor, pool, stop, running):
         for task in [task for task in running if task.done()]:
             running.remove(task)
             task.result()  # re-raises the callback's exception
+
+
+def finish_callbacks(executor, pool, running, poll_s=0.1):
+    """After the stop: let the callbacks in ``running`` end, and run the tasks they create.
+
+    A callback can leave work to the executor instead of doing it itself: an action goal's
+    result is sent by a done callback of its result future, which rclpy schedules with
+    ``Executor.create_task``.  Without this, a goal that finished during the stop was
+    computed to its end but its client never got the result.  Only such tasks run
+    (``wait_for_ready_callbacks`` over no node yields the executor's tasks and none of the
+    node's entities): no new message, request or timer tick is taken.
+
+    Parameters
+    ----------
+    executor : rclpy.executors.Executor
+        The executor of :func:`spin_until_stopped`, not shut down yet.
+    pool : concurrent.futures.ThreadPoolExecutor
+        Runs the tasks, as it ran the callbacks.
+    running : list of rclpy.task.Task
+        The callbacks handed to ``pool``; the tasks run here are appended.
+    poll_s : float, seconds
+        How often to look whether the callbacks have ended.
+    """
+    submitted = {}  # task -> its future in `pool`
+    while True:
+        try:
+            handler, _, _ = executor.wait_for_ready_callbacks(timeout_sec=poll_s, nodes=[])
+        except TimeoutException:
+            if not all(task.done() for task in running):
+                continue
+            try:  # a task created by the last callback to end
+                handler, _, _ = executor.wait_for_ready_callbacks(timeout_sec=0, nodes=[])
+            except TimeoutException:
+                return
+        except (ShutdownException, ExternalShutdownException):
+            return
+        queued = submitted.get(handler)
+        if queued is not None and not queued.done():
+            # yielded again while it waits for a free thread: wait, do not spin
+            futures.wait([queued], timeout=poll_s)
+            continue
+        submitted[handler] = pool.submit(handler)
+        running.append(handler)
 
 
 class StopSignals:

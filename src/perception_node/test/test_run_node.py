@@ -62,15 +62,59 @@ class Working(Interrupted):
         print('published', flush=True)
 
 
+class Acting(Interrupted):
+    """An action goal that is still executing when the stop signal comes."""
+    def __init__(self):
+        super().__init__()
+        from rclpy.action import ActionServer
+        from scene_interfaces.action import ArrangeObjects
+        self._result = ArrangeObjects.Result
+        self._action = ActionServer(self, ArrangeObjects, 'run_node_test_action', self.execute)
+
+    def execute(self, goal):
+        print('executing', flush=True)
+        time.sleep(1.5)
+        goal.succeed()
+        return self._result(success=True, message='finished')
+
+
 run_node({case}, '{name}', args=['prog', '--ros-args', '--log-level', '{level}'])
 print('after: ok' if not rclpy.ok() else 'after: still initialised', flush=True)
 '''
 
 
+ACTION_CLIENT = '''
+import time
+
+import rclpy
+from rclpy.action import ActionClient
+from scene_interfaces.action import ArrangeObjects
+
+rclpy.init()
+node = rclpy.create_node('run_node_test_client')
+client = ActionClient(node, ArrangeObjects, 'run_node_test_action')
+assert client.wait_for_server(timeout_sec=30.0)
+for _ in range(3):   # sent again if its response was lost to the discovery race
+    sent = client.send_goal_async(ArrangeObjects.Goal())
+    rclpy.spin_until_future_complete(node, sent, timeout_sec=10.0)
+    if sent.done():
+        break
+result = sent.result().get_result_async()
+rclpy.spin_until_future_complete(node, result, timeout_sec=30.0)
+print('result:', result.result().result.message if result.done() else 'none', flush=True)
+'''
+
+
+def _environment():
+    env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
+    env.setdefault('ROS_DOMAIN_ID', str(50 + os.getpid() % 50))
+    return env
+
+
 def _start(case, name='test_node', level='info'):
     code = textwrap.dedent(PROGRAM).format(case=case, name=name, level=level)
     return subprocess.Popen([sys.executable, '-c', code], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
+                            stderr=subprocess.PIPE, text=True, env=_environment())
 
 
 def _run(case, **kwargs):
@@ -132,3 +176,27 @@ def test_a_second_signal_ends_the_process_at_once():
     returncode, stdout, stderr = _stop('Working', signal.SIGINT, signal.SIGINT)
     assert returncode == -signal.SIGINT, (returncode, stderr)
     assert 'published' not in stdout, stdout
+
+
+def test_an_action_goal_executing_at_the_stop_sends_its_result():
+    """rclpy sends a goal's result from a task the goal's end hands the executor: with the
+    stop loop ended, the goal was computed to its end and its client got no result."""
+    pytest.importorskip('scene_interfaces', reason='source ros2_ws/env.sh')
+    process = _start('Acting')
+    client = None
+    try:
+        assert process.stdout.readline().strip() == 'spinning'
+        client = subprocess.Popen([sys.executable, '-c', ACTION_CLIENT], stdout=subprocess.PIPE,
+                                  stderr=subprocess.PIPE, text=True, env=_environment())
+        assert process.stdout.readline().strip() == 'executing'
+        process.send_signal(signal.SIGINT)
+        stdout, stderr = process.communicate(timeout=30)
+        answer, client_errors = client.communicate(timeout=60)
+    finally:
+        for proc in (process, client):
+            if proc is not None:
+                proc.kill()
+    assert process.returncode == 0, stderr
+    assert 'Traceback' not in stderr and 'never retrieved' not in stderr, stderr
+    assert stdout.split() == ['destroyed', 'after:', 'ok'], stdout
+    assert answer.strip() == 'result: finished', (answer, client_errors)
