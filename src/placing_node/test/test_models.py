@@ -126,6 +126,22 @@ def test_kinect_noise_grows_with_range_and_voxel_downsample():
                                np.sort(out + 0.0042, axis=0))
 
 
+
+def _voxel_by_rows(points, voxel):
+    """voxel_downsample as first written: np.unique over the (x, y, z) index rows."""
+    keys = np.floor((points - points.min(axis=0)) / voxel).astype(np.int64)
+    _, inv, counts = np.unique(keys, axis=0, return_inverse=True, return_counts=True)
+    out = np.zeros((len(counts), 3))
+    np.add.at(out, inv.ravel(), points)
+    return out / counts[:, None]
+
+
+@pytest.mark.parametrize('scale', [1.0, 1e7])  # a 10^7 m cube at 1 cm: too many voxels for one int64
+def test_voxel_downsample_equals_the_unique_rows_bit_for_bit(scale):
+    points = np.random.default_rng(3).uniform(-0.5, 0.5, (5000, 3)) * scale
+    np.testing.assert_array_equal(voxel_downsample(points, 0.01), _voxel_by_rows(points, 0.01))
+
+
 def _plane(z=0.0, half=0.2, step=0.005):
     g = np.arange(-half, half + 1e-9, step)
     xx, yy = np.meshgrid(g, g)
@@ -146,6 +162,22 @@ def test_drop_lands_a_cube_on_a_plane():
     t, ok = drop_to_contact(cube, index, rot, np.array([[0.0, 0.0, 0.5], [0.05, 0.0, 0.3]]), 0.004)
     assert ok.all()
     np.testing.assert_allclose(t[:, 2], 0.1 + 0.02 + 0.004, atol=1e-9)
+
+
+def test_drop_places_the_points_as_the_plain_rotation_does_bit_for_bit():
+    # drop_to_contact computes R p + t one coordinate at a time; the values must not change
+    rng = np.random.default_rng(4)
+    cube, area = _cube(), np.concatenate([_plane(z=0.0), _plane(z=0.3, half=0.05)])
+    rot = sample_rotations(50, rng)
+    t0 = np.column_stack([rng.uniform(-0.1, 0.1, (50, 2)), rng.uniform(0.2, 0.6, 50)])
+    index = ColumnIndex(area, 0.005)
+    t, ok = drop_to_contact(cube, index, rot, t0, 0.003)
+    placed = np.einsum('nij,pj->npi', rot, cube) + t0[:, None, :]
+    gap = placed[..., 2] - index.highest_below(placed)
+    finite = np.isfinite(gap)
+    drop = np.where(finite.any(axis=1), np.nanmin(np.where(finite, gap, np.inf), axis=1), 0.0)
+    np.testing.assert_array_equal(ok, finite.any(axis=1))
+    np.testing.assert_array_equal(t[:, 2], t0[:, 2] - (drop - 0.003))
 
 
 def test_drop_stops_on_the_highest_support_below_and_ignores_overhangs():
