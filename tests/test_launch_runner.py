@@ -4,6 +4,7 @@ from __future__ import annotations
 import importlib.util
 import json
 import os
+import signal
 import subprocess
 import sys
 import threading
@@ -287,3 +288,57 @@ def test_nodes_are_started_from_the_main_thread_only():
     thread.start()
     thread.join()
     assert 'main thread' in str(errors[0].value) and not runner.processes
+
+
+BUSY_NODE = """
+import time
+
+from rclpy.node import Node
+from perception_node.run_node import run_node
+
+
+class Busy(Node):
+    def __init__(self):
+        super().__init__('busy_node')
+        self._timer = self.create_timer(0.01, self.work)
+
+    def work(self):
+        self._timer.cancel()
+        print('busy', flush=True)
+        time.sleep(30)
+
+
+run_node(Busy, 'busy_node')
+"""
+
+
+@pytest.mark.integration
+def test_a_node_still_busy_after_the_sigint_grace_is_reported_killed(installed_workspace,
+                                                                      capsys):
+    # run_node waits for a running callback, and takes the runner's SIGTERM after the grace
+    # period as its second signal (die now): the node died of it, with its answer lost,
+    # and the runner called that 'stopped' and exited with 0
+    quick = ('import signal, sys, time\n'
+             'signal.signal(signal.SIGINT, lambda *_: sys.exit(0))\n'
+             'print("ready", flush=True)\n'
+             'time.sleep(60)\n')
+    runner = launch_runner.Runner([
+        launch_runner.NodeSpec('busy', [sys.executable, '-c', BUSY_NODE]),
+        launch_runner.NodeSpec('quick', [sys.executable, '-c', quick])],
+        sigint_grace_s=1.0, sigterm_grace_s=1.0)
+    runner.start()
+    out = ''
+    try:
+        for _ in range(300):   # 60 s at most
+            runner.wait(duration=0.2)
+            out += capsys.readouterr().out
+            if '[busy] busy\n' in out and '[quick] ready\n' in out:
+                break
+    finally:
+        code = runner.shutdown()
+    out += capsys.readouterr().out
+    assert '[busy] busy\n' in out, out
+    assert code == 1, out
+    assert (f'[launch] busy exited with code {-signal.SIGTERM} (killed with SIGTERM: still '
+            'running 1 s after the SIGINT; work in progress was lost)') in out, out
+    assert '[launch] quick exited with code 0 (stopped)' in out, out

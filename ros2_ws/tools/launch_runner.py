@@ -570,20 +570,23 @@ class Runner:
 
         A node that exits after the stop was requested exited cleanly
         whatever its code (the Jazzy node pattern exits 1 on an external
-        shutdown, Python exits non-zero when interrupted while importing).
-        The run failed (exit 1) if a node died by itself before the stop,
-        or had to be killed with SIGKILL.
+        shutdown, Python exits non-zero when interrupted while importing),
+        unless the SIGTERM or SIGKILL sent after a grace period ended it (it
+        died of that signal). The run failed (exit 1) if a node died by itself
+        before the stop, or had to be killed so. run_node takes the SIGTERM that
+        follows a SIGINT as a second signal, "die now": a node still busy
+        ``sigint_grace_s`` after the SIGINT (a long request) is killed by it.
         """
         died_early = {n: p.returncode for n, p in self.processes.items()
                       if p.poll() is not None and p.returncode != 0}
-        killed = set()
+        killed = {}  # name -> the signal of the grace period's end that it died of
         for sig, grace in ((signal.SIGINT, self.sigint_grace_s),
                            (signal.SIGTERM, self.sigterm_grace_s), (signal.SIGKILL, 5.0)):
             alive = {n: p for n, p in self.processes.items() if p.poll() is None}
             if not alive:
                 break
-            if sig == signal.SIGKILL:
-                killed |= set(alive)
+            if sig != signal.SIGINT:
+                killed.update((name, sig) for name in alive)
             for proc in alive.values():
                 try:
                     os.killpg(proc.pid, sig)
@@ -597,12 +600,21 @@ class Runner:
                 self._emit(key.data[0], key.data[1].decode(errors='replace'))
             self._output.unregister(key.fileobj)
             key.fileobj.close()
+        failed = False
         for name, proc in self.processes.items():
             code = proc.wait()
-            how = ('died before the stop' if name in died_early else
-                   'killed with SIGKILL' if name in killed else 'stopped')
+            if name in died_early:
+                how = 'died before the stop'
+            elif name in killed and code == -killed[name]:
+                grace = (self.sigint_grace_s if killed[name] == signal.SIGTERM else
+                         self.sigint_grace_s + self.sigterm_grace_s)
+                how = (f'killed with {killed[name].name}: still running {grace:g} s after the '
+                       'SIGINT; work in progress was lost')
+            else:
+                how = 'stopped'
+            failed = failed or how != 'stopped'
             self._emit('launch', f'{name} exited with code {code} ({how})')
-        return 1 if died_early or killed else 0
+        return 1 if failed else 0
 
 
 def main(argv=None) -> int:
