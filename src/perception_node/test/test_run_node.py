@@ -16,9 +16,13 @@ import pytest
 pytest.importorskip('rclpy', reason='ROS 2 is not importable: source ros2_ws/env.sh')
 
 PROGRAM = '''
+import os
+import signal
+import threading
 import time
 
 import rclpy
+from rclpy.callback_groups import MutuallyExclusiveCallbackGroup, ReentrantCallbackGroup
 from rclpy.node import Node
 from std_msgs.msg import String
 from perception_node.run_node import run_node
@@ -76,6 +80,44 @@ class Acting(Interrupted):
         time.sleep(1.5)
         goal.succeed()
         return self._result(success=True, message='finished')
+
+
+class Exclusive(Node):
+    """Two timers of one callback group; prints how many of their callbacks ran at once."""
+    group = MutuallyExclusiveCallbackGroup
+
+    def __init__(self):
+        super().__init__('group_node')
+        self._lock, self._active, self._peak, self._done = threading.Lock(), 0, 0, 0
+        group = self.group()
+        self._timers = [self.create_timer(0.01, self.tick, callback_group=group)
+                        for _ in range(2)]
+
+    def tick(self):
+        with self._lock:
+            self._active += 1
+            self._peak = max(self._peak, self._active)
+        time.sleep(0.03)
+        with self._lock:
+            self._active -= 1
+            self._done += 1
+            if self._done == 20:
+                print(f'at once: {{self._peak}}', flush=True)
+                os.kill(os.getpid(), signal.SIGINT)
+
+
+class Reentrant(Exclusive):
+    group = ReentrantCallbackGroup
+
+
+class Failing(Node):
+    """A timer callback that raises (no callback_guard): the executor re-raises it."""
+    def __init__(self):
+        super().__init__('failing_node')
+        self._timer = self.create_timer(0.05, self.fail)
+
+    def fail(self):
+        raise RuntimeError('a callback bug')
 
 
 run_node({case}, '{name}', args=['prog', '--ros-args', '--log-level', '{level}'])
@@ -200,3 +242,19 @@ def test_an_action_goal_executing_at_the_stop_sends_its_result():
     assert 'Traceback' not in stderr and 'never retrieved' not in stderr, stderr
     assert stdout.split() == ['destroyed', 'after:', 'ok'], stdout
     assert answer.strip() == 'result: finished', (answer, client_errors)
+
+
+@pytest.mark.parametrize('case, at_once', [('Exclusive', 1), ('Reentrant', 2)])
+def test_callback_groups_keep_their_meaning(case, at_once):
+    # the spin is run_node's own: a mutually exclusive group still runs one callback at a
+    # time, a reentrant one as many as there are threads (2)
+    done = _run(case)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.splitlines()[0] == f'at once: {at_once}', done.stdout
+
+
+def test_an_exception_in_a_callback_still_ends_the_node():
+    # as rclpy's executors do (callback_guard.py's premise): re-raised from the spin
+    done = _run('Failing')
+    assert done.returncode == 1, done.stderr
+    assert 'Traceback' in done.stderr and 'RuntimeError: a callback bug' in done.stderr
