@@ -219,8 +219,9 @@ class SimBridgeNode(Node):
         try:
             self._publish_frame()
         except InvalidHandle:
-            # Ctrl-C while a frame was rendering: the node was destroyed under this worker
-            # thread (Jazzy's MultiThreadedExecutor does not wait for running callbacks)
+            # the node was destroyed under this worker thread while a frame was rendering:
+            # spun by an executor that does not wait for running callbacks (Jazzy's
+            # MultiThreadedExecutor, as a test may spin it); run_node, the node's main, waits
             return
         except _rclpy.RCLError:
             if not self.context.ok():
