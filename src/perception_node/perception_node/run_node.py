@@ -106,6 +106,7 @@ def run_node(make_node, name, num_threads=2, args=None):
         if executor is not None:
             executor.shutdown()
         if node is not None:
+            signals.wake_with(None)  # its guard condition goes with the node
             node.destroy_node()
         rclpy.try_shutdown()
         signals.restore()
@@ -213,6 +214,7 @@ class StopSignals:
     def __init__(self):
         self.stop = threading.Event()
         self._guard = None
+        self._guard_lock = threading.Lock()  # the watcher never triggers a destroyed guard
         self._read, write = os.pipe()
         os.set_blocking(write, False)
         self._write = write
@@ -222,10 +224,16 @@ class StopSignals:
         threading.Thread(target=self._watch, name='stop_signals', daemon=True).start()
 
     def wake_with(self, guard):
-        """Trigger ``guard`` (an rclpy guard condition) when the stop is requested."""
-        self._guard = guard
-        if self.stop.is_set():
-            guard.trigger()
+        """Trigger ``guard`` (an rclpy guard condition) when the stop is requested.
+
+        ``None`` before the guard is destroyed: a signal that comes later (while the node is
+        destroyed after an error) then triggers nothing ("Exception in thread stop_signals:
+        cannot use Destroyable because destruction was requested" otherwise).
+        """
+        with self._guard_lock:
+            self._guard = guard
+            if guard is not None and self.stop.is_set():
+                guard.trigger()
 
     def restore(self):
         """Give the signals back the handlers they had, and end the watcher thread."""
@@ -245,5 +253,6 @@ class StopSignals:
         with os.fdopen(self._read, 'rb', buffering=0) as pipe:
             while pipe.read(1):
                 self.stop.set()
-                if self._guard is not None:
-                    self._guard.trigger()
+                with self._guard_lock:
+                    if self._guard is not None:
+                        self._guard.trigger()

@@ -120,6 +120,14 @@ class Failing(Node):
         raise RuntimeError('a callback bug')
 
 
+class SignalledLate(Failing):
+    """Fails, and a signal comes once the node (with the stop's guard condition) is gone."""
+    def destroy_node(self):
+        super().destroy_node()
+        os.kill(os.getpid(), signal.SIGINT)
+        time.sleep(0.5)
+
+
 run_node({case}, '{name}', args=['prog', '--ros-args', '--log-level', '{level}'])
 print('after: ok' if not rclpy.ok() else 'after: still initialised', flush=True)
 '''
@@ -258,3 +266,10 @@ def test_an_exception_in_a_callback_still_ends_the_node():
     done = _run('Failing')
     assert done.returncode == 1, done.stderr
     assert 'Traceback' in done.stderr and 'RuntimeError: a callback bug' in done.stderr
+
+
+def test_a_signal_after_the_node_is_destroyed_triggers_nothing():
+    done = _run('SignalledLate')
+    assert done.returncode == 1, done.stderr
+    assert 'RuntimeError: a callback bug' in done.stderr
+    assert 'Exception in thread' not in done.stderr, done.stderr
