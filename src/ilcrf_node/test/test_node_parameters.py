@@ -84,15 +84,23 @@ def test_a_request_sees_the_parameters_of_one_change_only(ros_args):
     node = node_module.IlcrfNode()
     states = [(1.0, 12), (2.0, 30)]
     stop = threading.Event()
+    refused = []
+
+    def change(i):
+        alpha_h, sweeps = states[i % 2]
+        result = node.set_parameters_atomically([Parameter('alpha_h', value=alpha_h),
+                                                 Parameter('gibbs_sweeps', value=sweeps)])
+        if not result.successful:
+            refused.append(result.reason)
 
     def alternate():
         i = 0
         while not stop.is_set():
-            alpha_h, sweeps = states[i % 2]
+            change(i)
             i += 1
-            assert node.set_parameters_atomically([Parameter('alpha_h', value=alpha_h),
-                                                   Parameter('gibbs_sweeps', value=sweeps)]
-                                                  ).successful
+    # in one of the two states before the reading starts: the defaults (1.0, 40) were read
+    # when the writer thread had not yet made its first change (seen under load)
+    change(1)
     writer = threading.Thread(target=alternate)
     writer.start()
     seen = set()
@@ -105,4 +113,5 @@ def test_a_request_sees_the_parameters_of_one_change_only(ros_args):
         stop.set()
         writer.join()
         node.destroy_node()
+    assert not refused, refused
     assert seen <= set(states) and seen, seen
