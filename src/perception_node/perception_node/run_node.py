@@ -171,15 +171,15 @@ def finish_callbacks(executor, pool, running, poll_s=0.1):
     """
     submitted = {}  # task -> its future in `pool`
     while True:
+        # once all have ended, one look without waiting for a task the last one created
+        ended = all(task.done() for task in running)
         try:
-            handler, _, _ = executor.wait_for_ready_callbacks(timeout_sec=poll_s, nodes=[])
+            handler, _, _ = executor.wait_for_ready_callbacks(
+                timeout_sec=0 if ended else poll_s, nodes=[])
         except TimeoutException:
-            if not all(task.done() for task in running):
-                continue
-            try:  # a task created by the last callback to end
-                handler, _, _ = executor.wait_for_ready_callbacks(timeout_sec=0, nodes=[])
-            except TimeoutException:
+            if ended:
                 return
+            continue
         except (ShutdownException, ExternalShutdownException):
             return
         queued = submitted.get(handler)
