@@ -66,7 +66,10 @@ def test_anticipations_follow_the_bag_clock(installed_workspace, tmp_path):
             assert wait_for(lambda: 'model ready' in log_path.read_text(), timeout=60), \
                 log_path.read_text()
             # No /clock: the node clock stands at 0, its timer never fires, frames are kept.
-            _play(before, '--rate', '4', '--start-delay', '2')
+            # at --rate 1: at --rate 4 (60 frames/s into a best-effort subscription) a loaded
+            # machine kept as few as 8 frames, 0.47 s, less than min_history_s, so nothing was
+            # anticipated of them
+            _play(before, '--rate', '1', '--start-delay', '2')
             time.sleep(1.0)
             assert messages == []
             assert 'no /clock has arrived' in log_path.read_text()
