@@ -362,24 +362,33 @@ def test_a_parameter_change_during_a_goal_or_request_holds_from_the_next(client,
     request = _placing_request(1.0, 0.7, 'mug', True, 50)
     caller, = _clients(client, PlanPlacements, 'plan_placements', 1)
     set_placing = _setter(client, 'placing_node')
-    _first_call(executor, caller, request)   # after discovery: this one is timed
-    started = time.monotonic()
-    alone = _wait(executor, caller.call_async(request))
-    alone_s = time.monotonic() - started
-    print(f'plan_placements alone: {alone_s:.2f} s')
-    running = caller.call_async(request)
+    _first_call(executor, caller, request)   # after discovery: the next one is timed
+    # the change is answered by the parameter services' thread, which shares the GIL with the
+    # request's: on a loaded machine its answer came after the request had ended (1 run in 6),
+    # and the test proved nothing; it is then made again during a longer request
     try:
-        # the change must come once the request runs (a change taken before it would hold
-        # for it): a third of the way through it
-        wait_for(lambda: executor.spin_once(timeout_sec=0.05), alone_s / 3)
-        set_placing(n_candidates=30, top_k=1)
-        assert not running.done(), 'the request ended before the change: make it longer'
-        during = _wait(executor, running)
+        for n_candidates in (100, 300, 900):
+            set_placing(n_candidates=n_candidates, top_k=5)
+            started = time.monotonic()
+            alone = _wait(executor, caller.call_async(request))
+            alone_s = time.monotonic() - started
+            print(f'plan_placements of {n_candidates} candidates alone: {alone_s:.2f} s')
+            running = caller.call_async(request)
+            # the change must come once the request runs (a change taken before it would hold
+            # for it): a third of the way through it
+            wait_for(lambda: executor.spin_once(timeout_sec=0.05), alone_s / 3)
+            set_placing(n_candidates=30, top_k=1)
+            changed_during = not running.done()
+            during = _wait(executor, running)
+            if changed_during:
+                break
         after = _wait(executor, caller.call_async(request))
     finally:
         set_placing(n_candidates=100, top_k=5)
+    assert changed_during, 'each request ended before the change was made: make them longer'
     assert (_poses(during), during.message) == (_poses(alone), alone.message)
-    assert 'of 30 simulated' in after.message and 'of 100 simulated' in alone.message
+    assert 'of 30 simulated' in after.message, after.message
+    assert 'of 30 simulated' not in during.message, during.message
 
 
 
