@@ -41,6 +41,7 @@ from rclpy.exceptions import (InvalidParameterTypeException, InvalidParameterVal
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.executors import (ExternalShutdownException, ShutdownException,
                              SingleThreadedExecutor, TimeoutException)
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.signals import SignalHandlerOptions
 
 #: What a node's ``__init__`` raises for start-up parameters it refuses.
@@ -141,6 +142,11 @@ def spin_until_stopped(executor, pool, stop, running):
             handler, _, _ = executor.wait_for_ready_callbacks()
         except ShutdownException:
             return
+        except _rclpy.RCLError:
+            # a wait set made after the shutdown: "the given context is not valid"
+            if executor.context.ok():
+                raise
+            raise ExternalShutdownException() from None
         pool.submit(handler)
         running.append(handler)
         for task in [task for task in running if task.done()]:
@@ -170,7 +176,7 @@ def finish_callbacks(executor, pool, running, poll_s=0.1):
         How often to look whether the callbacks have ended.
     """
     submitted = {}  # task -> its future in `pool`
-    while True:
+    while executor.context.ok():  # shut down from outside: no task can run any more
         # once all have ended, one look without waiting for a task the last one created
         ended = all(task.done() for task in running)
         try:
@@ -181,6 +187,10 @@ def finish_callbacks(executor, pool, running, poll_s=0.1):
                 return
             continue
         except (ShutdownException, ExternalShutdownException):
+            return
+        except _rclpy.RCLError:
+            if executor.context.ok():
+                raise
             return
         queued = submitted.get(handler)
         if queued is not None and not queued.done():

@@ -120,6 +120,13 @@ class Failing(Node):
         raise RuntimeError('a callback bug')
 
 
+class External(Interrupted):
+    """Shuts the context down from a callback (``rclpy.shutdown()``)."""
+    def announce(self):
+        self._timer.cancel()
+        rclpy.shutdown()
+
+
 class SignalledLate(Failing):
     """Fails, and a signal comes once the node (with the stop's guard condition) is gone."""
     def destroy_node(self):
@@ -273,3 +280,12 @@ def test_a_signal_after_the_node_is_destroyed_triggers_nothing():
     assert done.returncode == 1, done.stderr
     assert 'RuntimeError: a callback bug' in done.stderr
     assert 'Exception in thread' not in done.stderr, done.stderr
+
+
+def test_a_shutdown_from_outside_ends_the_node_with_exit_code_1():
+    # the spin made its next wait set on the shut-down context: an RCLError traceback ('the
+    # given context is not valid'), twice, instead of the external shutdown's exit code 1
+    done = _run('External')
+    assert done.returncode == 1, done.stderr
+    assert 'Traceback' not in done.stderr, done.stderr
+    assert done.stdout.split() == ['destroyed'], done.stdout
