@@ -77,7 +77,7 @@ class Acting(Interrupted):
 
     def execute(self, goal):
         print('executing', flush=True)
-        time.sleep(1.5)
+        time.sleep(3.0)
         goal.succeed()
         return self._result(success=True, message='finished')
 
@@ -157,6 +157,7 @@ for _ in range(3):   # sent again if its response was lost to the discovery race
     if sent.done():
         break
 result = sent.result().get_result_async()
+print('requested', flush=True)
 rclpy.spin_until_future_complete(node, result, timeout_sec=30.0)
 print('result:', result.result().result.message if result.done() else 'none', flush=True)
 '''
@@ -246,6 +247,10 @@ def test_an_action_goal_executing_at_the_stop_sends_its_result():
         client = subprocess.Popen([sys.executable, '-c', ACTION_CLIENT], stdout=subprocess.PIPE,
                                   stderr=subprocess.PIPE, text=True, env=_environment())
         assert process.stdout.readline().strip() == 'executing'
+        # the client asks for the result once the goal is accepted; a result request that
+        # comes after the stop is not taken (no new request is), so the stop comes after it
+        assert client.stdout.readline().strip() == 'requested'
+        time.sleep(1.0)
         process.send_signal(signal.SIGINT)
         stdout, stderr = process.communicate(timeout=30)
         answer, client_errors = client.communicate(timeout=60)
