@@ -12,10 +12,10 @@ the same way (its traceback at debug level); any other exception keeps its trace
 
 **Stopping.**  SIGINT (Ctrl-C, ``ros2 launch``) and SIGTERM stop the node the same way:
 no new callback starts, the callbacks already running or taken from the wait set finish
-(a service being answered sends its answer, an action goal its result, a message being
-processed is published), then the node is destroyed and rclpy shut down, and the process
-exits with 0.  A second signal during that wait ends the process at once (the operating
-system's default action).
+(a service being answered sends its answer, an action goal its result to a client that
+asked for it before the stop, a message being processed is published), then the node is
+destroyed and rclpy shut down, and the process exits with 0.  A second signal during that
+wait ends the process at once (the operating system's default action).
 
 rclpy's own signal handlers (``rclpy.init``'s default) are not installed, because with
 them a stop loses work: they shut the context down inside the signal handler, before the
