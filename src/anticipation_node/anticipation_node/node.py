@@ -194,7 +194,8 @@ class AnticipationNode(Node):
                                  guarded_callback(self._on_object, log, 'object_tracks'), 10)
         self.create_service(Anticipate, 'anticipate',
                             guarded(self._on_anticipate, log, 'anticipate'),
-                            qos_profile=SERVICE_QUEUE, callback_group=MutuallyExclusiveCallbackGroup())
+                            qos_profile=SERVICE_QUEUE,
+                            callback_group=MutuallyExclusiveCallbackGroup())
         self._timer = self.create_timer(1.0 / self.config.rate_hz,
                                         guarded_callback(self._on_timer, log, 'anticipation timer'))
         threading.Thread(target=self._load_model, daemon=True).start()

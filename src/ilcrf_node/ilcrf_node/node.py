@@ -170,7 +170,8 @@ class IlcrfNode(Node):
         self.create_service(LabelScene, 'label_scene',
                             guarded(self._not_available, log, 'label_scene'))
         self.create_service(ArrangeObjects, 'arrange_objects',
-                            guarded(self._arrange, log, 'arrange_objects'), qos_profile=SERVICE_QUEUE,
+                            guarded(self._arrange, log, 'arrange_objects'),
+                            qos_profile=SERVICE_QUEUE,
                             callback_group=slow)
         self._action = ActionServer(self, ArrangeObjectsAction, 'arrange_objects',
                                     execute_callback=self._execute_arrangement,

@@ -166,7 +166,8 @@ class PerceptionNode(Node):
                                  guarded_callback(self._on_pose, log, 'camera/pose'), 10)
         self.create_service(SegmentCloud, 'segment_cloud',
                             guarded(self._on_segment_cloud, log, 'segment_cloud'),
-                            qos_profile=SERVICE_QUEUE, callback_group=MutuallyExclusiveCallbackGroup())
+                            qos_profile=SERVICE_QUEUE,
+                            callback_group=MutuallyExclusiveCallbackGroup())
         self._pose = None
         self._pending = None
         self._dropped = 0

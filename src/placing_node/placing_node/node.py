@@ -171,7 +171,8 @@ class PlacingNode(Node):
             guarded_parameters(self._on_set_parameters, log, SetParametersResult))
         guard_parameter_services(self, SetParametersResult)
         self.create_service(PlanPlacements, 'plan_placements',
-                            guarded(self._on_plan, log, 'plan_placements'), qos_profile=SERVICE_QUEUE,
+                            guarded(self._on_plan, log, 'plan_placements'),
+                            qos_profile=SERVICE_QUEUE,
                             callback_group=MutuallyExclusiveCallbackGroup())
         self.get_logger().info(f'ranking placements with {self.config.model_path} '
                                f'({len(self.model.tasks)} task models)')
