@@ -1,7 +1,7 @@
 """The algorithm modules import with rclpy and every message package unavailable.
 
 Convention: the ROS layer of a package is ``node.py``, ``*_node.py``,
-``pointcloud2.py``, any module with ``conversion`` or ``msgs`` in its name,
+``pointcloud2.py``, any module with ``conversion``, ``msgs`` or ``qos`` in its name,
 and anything under a ``ros/`` subpackage. Every other module is algorithm
 code and must stay importable without ROS.
 """
@@ -16,7 +16,8 @@ from pathlib import Path
 import pytest
 
 SRC = Path(__file__).resolve().parents[1] / 'src'
-ROS_LAYER = re.compile(r'(^|/)(node|\w+_node|pointcloud2|\w*conversion\w*|\w*msgs\w*)\.py$|(^|/)ros/')
+ROS_LAYER = re.compile(
+    r'(^|/)(node|\w+_node|pointcloud2|\w*conversion\w*|\w*msgs\w*|\w*qos\w*)\.py$|(^|/)ros/')
 
 
 def algorithm_modules():
