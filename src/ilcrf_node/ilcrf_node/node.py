@@ -168,7 +168,8 @@ class IlcrfNode(Node):
         slow = MutuallyExclusiveCallbackGroup()
         log = self.get_logger()
         self.create_service(LabelScene, 'label_scene',
-                            guarded(self._not_available, log, 'label_scene'))
+                            guarded(self._not_available, log, 'label_scene'),
+                            qos_profile=SERVICE_QUEUE)
         self.create_service(ArrangeObjects, 'arrange_objects',
                             guarded(self._arrange, log, 'arrange_objects'),
                             qos_profile=SERVICE_QUEUE,
