@@ -165,6 +165,30 @@ class ColumnIndex:
         same = (idx < len(self.keys)) & inside & (np.floor(k / 100.0) == col)
         return np.where(same, k - col * 100.0 + self.z_lo, np.nan)
 
+    def fractions(self, points):
+        """Shares of each candidate's points with an area point below and above them in their column.
+
+        Both from one search (the features' ``above`` and ``below``).
+
+        Parameters
+        ----------
+        points : (n, n_o, 3) float64, metres
+
+        Returns
+        -------
+        above : (n,) float, share with an area point at or below them (the object is above the area)
+        below : (n,) float, share with an area point above them (the object is below the area)
+
+        Same as ``isfinite(highest_below(points)).mean(axis=1)`` and ``isfinite(lowest_above(...))``.
+        """
+        col, inside, q = self._query(points)
+        idx = np.searchsorted(self.keys, q, side='right')
+        k = self.keys[np.clip(idx - 1, 0, None)]
+        under = (idx >= 1) & inside & (np.floor(k / 100.0) == col)
+        k = self.keys[np.clip(idx, 0, len(self.keys) - 1)]
+        over = (idx < len(self.keys)) & inside & (np.floor(k / 100.0) == col)
+        return under.mean(axis=1), over.mean(axis=1)
+
 
 def drop_to_contact(object_points, area_index, rotations, translations, clearance):
     """Lower each candidate along -z until first contact with the area cloud.

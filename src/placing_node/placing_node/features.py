@@ -254,32 +254,6 @@ class _AreaGrid:
         return _Pairs(c.astype(np.int64), *(a[i] for a in self.xyz))
 
 
-class _Columns(ColumnIndex):
-    """A :class:`ColumnIndex` answering both column queries with one search."""
-
-    def fractions(self, points):
-        """Shares of each candidate's points with an area point below and above them in their column.
-
-        Parameters
-        ----------
-        points : (n, n_o, 3) float64, metres
-
-        Returns
-        -------
-        above : (n,) float, share with an area point at or below them (the object is above the area)
-        below : (n,) float, share with an area point above them (the object is below the area)
-
-        Same as ``isfinite(highest_below(points)).mean(axis=1)`` and ``isfinite(lowest_above(...))``.
-        """
-        col, inside, q = self._query(points)
-        idx = np.searchsorted(self.keys, q, side='right')
-        k = self.keys[np.clip(idx - 1, 0, None)]
-        under = (idx >= 1) & inside & (np.floor(k / 100.0) == col)
-        k = self.keys[np.clip(idx, 0, len(self.keys) - 1)]
-        over = (idx < len(self.keys)) & inside & (np.floor(k / 100.0) == col)
-        return under.mean(axis=1), over.mean(axis=1)
-
-
 def placement_features(object_points, area_points, rotations, translations, settings=FeatureSettings()):
     """Features of candidate placements (thesis Sec. 7.4.1).
 
@@ -406,7 +380,7 @@ def _contact_features(placed, xyz, obj, rotations, translations, area_points, ne
     area_ratio = np.where(has, _polygon_area(np.where(has[:, None], h_con, 0.0), angles)
                           / np.maximum(_polygon_area(h_obj, angles), 1e-12), 0.0)
 
-    above, below = _Columns(area_points, s.column).fractions(placed)
+    above, below = ColumnIndex(area_points, s.column).fractions(placed)
 
     # the lowest contact point, centre of the relative-height cylinder
     low_idx = np.full(n, -1)

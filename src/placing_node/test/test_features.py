@@ -5,6 +5,7 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from placing_node import features
+from placing_node.candidates import ColumnIndex
 from placing_node.clouds import PlacingInputError
 from placing_node.features import (CAGING, CONTACT, HISTOGRAM, FeatureSettings, feature_names,
                                    placement_features)
@@ -243,7 +244,7 @@ def test_one_column_search_answers_both_column_queries():
     rng = np.random.default_rng(3)
     area = np.column_stack([rng.uniform(0, 0.2, (500, 2)), rng.uniform(0, 0.05, 500)])
     query = np.concatenate([rng.uniform(-0.05, 0.25, (7, 60, 2)), rng.uniform(-0.02, 0.07, (7, 60, 1))], axis=2)
-    index = features._Columns(area, 0.005)
+    index = ColumnIndex(area, 0.005)
     above, below = index.fractions(query)
     np.testing.assert_array_equal(above, np.isfinite(index.highest_below(query)).mean(axis=1))
     np.testing.assert_array_equal(below, np.isfinite(index.lowest_above(query)).mean(axis=1))
