@@ -533,16 +533,21 @@ class Runner:
             except BlockingIOError:
                 continue
             if not chunk:  # the node closed its output (it exited)
-                self._output.unregister(key.fileobj)
-                key.fileobj.close()
-                if partial:
-                    self._emit(name, partial.decode(errors='replace'))
+                self._close_output(key)
                 continue
             partial += chunk
             *lines, rest = partial.split(b'\n')
             for line in lines:
                 self._emit(name, line.decode(errors='replace'))
             partial[:] = rest
+
+    def _close_output(self, key):
+        """Print a node's unfinished last line and stop reading its output."""
+        name, partial = key.data
+        if partial:
+            self._emit(name, partial.decode(errors='replace'))
+        self._output.unregister(key.fileobj)
+        key.fileobj.close()
 
     def _pump_until(self, done, seconds):
         """Print output until ``done()`` is true or ``seconds`` pass."""
@@ -596,10 +601,7 @@ class Runner:
         # what they wrote last; a process a node started may hold its output open
         self._pump_until(lambda: not self._output.get_map(), 2.0)
         for key in list(self._output.get_map().values()):
-            if key.data[1]:
-                self._emit(key.data[0], key.data[1].decode(errors='replace'))
-            self._output.unregister(key.fileobj)
-            key.fileobj.close()
+            self._close_output(key)
         failed = False
         for name, proc in self.processes.items():
             code = proc.wait()
