@@ -28,6 +28,12 @@ out, destroyed, killed) is still computed to its end, and its answer dropped (a
 service cannot be cancelled: cancel a goal instead); so is a goal whose client
 vanished without cancelling it.
 
+At a stop (SIGINT, SIGTERM) the arrangement that is sampling finishes and is
+answered; the goals and requests waiting for the sampler are answered at once
+with ``success=False`` (goals aborted) and a message saying the node stopped,
+instead of being computed one after another (which outlasted the launch
+runner's grace period and was killed, their answers lost).
+
 Topics
 ------
 hallucinated_humans (visualization_msgs/MarkerArray)
@@ -152,6 +158,7 @@ class IlcrfNode(Node):
         guard_parameter_services(self, SetParametersResult)
         self._lock = threading.Lock()
         self._goals_lock = threading.Lock()
+        self._stopping = threading.Event()
         # arrangements sample one at a time but convert and publish after the sampler is
         # free: the latched humans are those of the last to sample, not of the last to publish
         self._publish_lock = threading.Lock()
@@ -252,9 +259,18 @@ class IlcrfNode(Node):
             self._active_goals += 1
         return GoalResponse.ACCEPT
 
+    def on_stop_requested(self):
+        """The node is stopping (``run_node``): what waits for the sampler is not started."""
+        self._stopping.set()
+        with self._goals_lock:
+            accepted = self._active_goals
+        self.get_logger().info(f'stopping: the running arrangement finishes, the waiting ones '
+                               f'are refused ({accepted} goal(s) accepted)')
+
     @contextlib.contextmanager
     def _sampler(self, goal_handle=None):
-        """Hold the sampler; a goal cancelled while it waits for it ends without sampling."""
+        """Hold the sampler; a goal cancelled while it waits for it ends without sampling,
+        and neither a goal nor a request starts once the node is stopping."""
         while True:
             acquired = self._lock.acquire(timeout=0.1)
             # also when just acquired: a cancel that came while it waited is honoured
@@ -263,6 +279,11 @@ class IlcrfNode(Node):
                     self._lock.release()
                 raise ArrangementCancelled('cancelled before it started (it waited for '
                                            'another arrangement)')
+            if self._stopping.is_set():
+                if acquired:
+                    self._lock.release()
+                raise ArrangementError('not started: ilcrf_node is stopping (SIGINT or '
+                                       'SIGTERM); send it again once the node runs')
             if acquired:
                 break
         try:

@@ -1,4 +1,5 @@
-"""Two arrangements at once in one node: the latched humans are those of the later one."""
+"""Arrangements at once in one node: the latched humans are those of the later one; at a
+stop, what waits for the sampler is refused."""
 import json
 import os
 import threading
@@ -55,3 +56,26 @@ def test_an_earlier_arrangement_converted_last_does_not_replace_the_latched_huma
     assert answers['first'].success and answers['second'].success
     assert answers['first'].humans != answers['second'].humans   # the test tells them apart
     assert published == [answers['second'].humans]
+
+
+def test_at_a_stop_what_waits_for_the_sampler_is_refused_and_the_running_one_finishes(ilcrf):
+    # run_node calls on_stop_requested at SIGINT / SIGTERM: the goals and requests waiting
+    # for the sampler were computed one after another, outlasting the launch runner's grace
+    scene = json.dumps(_scene())
+    answers = {}
+
+    def arrange(name):
+        answers[name] = ilcrf._run_arrangement(
+            ArrangeObjects.Request(scene_json=scene, object_classes=['monitor'], seed=1),
+            ArrangeObjects.Response())
+    ilcrf._lock.acquire()   # the arrangement that samples now
+    waiting = threading.Thread(target=arrange, args=('waiting',))
+    waiting.start()
+    ilcrf.on_stop_requested()
+    waiting.join(5.0)
+    assert not waiting.is_alive(), 'the waiting request was not answered at the stop'
+    ilcrf._lock.release()
+    assert not answers['waiting'].success
+    assert 'stopping' in answers['waiting'].message, answers['waiting'].message
+    arrange('after')   # the sampler is free, but nothing new starts during the stop
+    assert not answers['after'].success and 'stopping' in answers['after'].message

@@ -15,7 +15,10 @@ no new callback starts, the callbacks already running or taken from the wait set
 (a service being answered sends its answer, an action goal its result to a client that
 asked for it before the stop, a message being processed is published), then the node is
 destroyed and rclpy shut down, and the process exits with 0.  A second signal during that
-wait ends the process at once (the operating system's default action).
+wait ends the process at once (the operating system's default action).  A node with a
+method ``on_stop_requested()`` is told first, from the main thread while its callbacks
+may still run, so that it can answer at once the work that has not started (ilcrf_node
+aborts the goals waiting for its sampler instead of computing them one after another).
 
 rclpy's own signal handlers (``rclpy.init``'s default) are not installed, because with
 them a stop loses work: they shut the context down inside the signal handler, before the
@@ -92,6 +95,7 @@ def run_node(make_node, name, num_threads=2, args=None):
         signals.wake_with(node.create_guard_condition(
             lambda: None, callback_group=MutuallyExclusiveCallbackGroup()))
         spin_until_stopped(executor, pool, signals.stop, running)
+        notify_stop_requested(node)
     except ExternalShutdownException:
         sys.exit(1)
     finally:
@@ -152,6 +156,21 @@ def spin_until_stopped(executor, pool, stop, running):
         for task in [task for task in running if task.done()]:
             running.remove(task)
             task.result()  # re-raises the callback's exception
+
+
+def notify_stop_requested(node):
+    """Call ``node.on_stop_requested()`` if the node has one (see the module docstring).
+
+    It runs once the spin has ended, before the running callbacks are waited for; what it
+    raises is logged and does not stop them from finishing.
+    """
+    hook = getattr(node, 'on_stop_requested', None)
+    if not callable(hook):
+        return
+    try:
+        hook()
+    except Exception as exc:  # noqa: BLE001 - the running callbacks must still finish
+        node.get_logger().error(f'on_stop_requested failed: {exc!r}')
 
 
 def finish_callbacks(executor, pool, running, poll_s=0.1):

@@ -82,6 +82,17 @@ class Acting(Interrupted):
         return self._result(success=True, message='finished')
 
 
+class Told(Working):
+    """Has on_stop_requested: told at the stop, while its callback still works."""
+    def on_stop_requested(self):
+        print('told', flush=True)
+
+
+class ToldBadly(Working):
+    def on_stop_requested(self):
+        raise RuntimeError('a bug in the hook')
+
+
 class Exclusive(Node):
     """Two timers of one callback group; prints how many of their callbacks ran at once."""
     group = MutuallyExclusiveCallbackGroup
@@ -227,6 +238,19 @@ def test_a_callback_running_at_the_stop_finishes_and_publishes():
     returncode, stdout, stderr = _stop('Working', signal.SIGINT)
     assert returncode == 0, stderr
     assert stderr == '', stderr
+    assert stdout.split() == ['published', 'destroyed', 'after:', 'ok'], stdout
+
+
+def test_a_node_is_told_of_the_stop_before_its_running_callbacks_finish():
+    returncode, stdout, stderr = _stop('Told', signal.SIGINT)
+    assert returncode == 0, stderr
+    assert stdout.split() == ['told', 'published', 'destroyed', 'after:', 'ok'], stdout
+
+
+def test_a_failing_stop_hook_is_logged_and_the_callbacks_still_finish():
+    returncode, stdout, stderr = _stop('ToldBadly', signal.SIGINT)
+    assert returncode == 0, stderr
+    assert 'on_stop_requested failed' in stderr and 'a bug in the hook' in stderr, stderr
     assert stdout.split() == ['published', 'destroyed', 'after:', 'ok'], stdout
 
 
