@@ -5,8 +5,12 @@ Subscribes
     effort, a late cloud is worth nothing)
     ``camera/pose`` (geometry_msgs/PoseStamped, reliable, depth 10): the
     sensor position the features need (normals face it, the wall distance is
-    measured around it); ``sensor_position`` stands in until one arrives or
-    when its frame differs from the cloud's.
+    measured around it).  Each cloud takes the pose of its own stamp
+    (:mod:`perception_node.pose_history`: the nearest of the last 64 poses of
+    the cloud's frame, waiting up to 0.2 s for one within 20 ms; a cloud
+    with a zero stamp takes the latest), so a moving camera's frames are not
+    described from a newer viewpoint; ``sensor_position`` stands in until a
+    pose of the cloud's frame arrives.
 Publishes
     ``segments`` (scene_interfaces/SegmentArray, reliable, depth 10): the
     segments of thesis Sec. 2.1 with the 52 Cornell node features and the
@@ -33,6 +37,7 @@ from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data
+from rclpy.time import Time
 from scene_interfaces.msg import SegmentArray
 from scene_interfaces.srv import SegmentCloud
 from sensor_msgs.msg import PointCloud2
@@ -42,6 +47,7 @@ from .marker_conversion import add_edges, segments_to_markers
 from .pipeline import PerceptionParams, segment_geometries, segment_scene
 from .plane_clustering import PlaneClusteringParams, segment_planes_and_clusters
 from .pointcloud2 import PointCloudFormatError, cloud_to_arrays
+from .pose_history import PoseHistory
 from .segment_conversion import segments_to_msg
 from .callback_guard import (guard_parameter_services, guarded, guarded_callback,
                              guarded_parameters)
@@ -55,6 +61,11 @@ RG_PREFIX = 'region_growing.'
 #: cloud of 1e30 m (or one in millimetres of a large hall) is no cloud in metres, and
 #: 1e20 m overflows the voxel keys of the segmenters.
 MAX_COORDINATE_M = 1e4
+#: A camera pose this close to a cloud's stamp is the cloud's own (seconds; a 30 Hz
+#: Kinect's frames are 33 ms apart).
+POSE_TOLERANCE_S = 0.02
+#: Longest wait of a cloud for its own pose, still on its way (seconds).
+POSE_WAIT_S = 0.2
 
 _PARAMETERS = {
     # name: (default, description)
@@ -168,7 +179,7 @@ class PerceptionNode(Node):
                             guarded(self._on_segment_cloud, log, 'segment_cloud'),
                             qos_profile=SERVICE_QUEUE,
                             callback_group=MutuallyExclusiveCallbackGroup())
-        self._pose = None
+        self._poses = PoseHistory()
         self._pending = None
         self._dropped = 0
         self._wake = threading.Condition()
@@ -201,7 +212,8 @@ class PerceptionNode(Node):
                 f'within {MAX_COORDINATE_M:.0f} m); keeping the last good one',
                 throttle_duration_sec=5.0)
             return
-        self._pose = msg
+        self._poses.add(msg.header.frame_id, Time.from_msg(msg.header.stamp).nanoseconds,
+                        position)
 
     def _on_cloud(self, msg: PointCloud2):
         with self._wake:
@@ -239,11 +251,17 @@ class PerceptionNode(Node):
                                                       stride=self.config.marker_stride))
 
     def _viewpoint(self, header) -> np.ndarray:
-        pose = self._pose
-        if pose is not None and pose.header.frame_id == header.frame_id:
-            p = pose.pose.position
-            return np.array([p.x, p.y, p.z])
-        return np.asarray(self.config.sensor_position, dtype=np.float64)
+        """The camera position of the cloud of ``header``: its pose, else ``sensor_position``."""
+        match = self._poses.lookup(header.frame_id, Time.from_msg(header.stamp).nanoseconds,
+                                   POSE_TOLERANCE_S, POSE_WAIT_S)
+        if match is None:
+            return np.asarray(self.config.sensor_position, dtype=np.float64)
+        if abs(match.offset_s) > POSE_TOLERANCE_S:
+            self.get_logger().warning(
+                f'camera/pose: no pose within {POSE_TOLERANCE_S * 1e3:.0f} ms of the cloud '
+                f'(the nearest is {match.offset_s:+.3f} s from its stamp); using it',
+                throttle_duration_sec=5.0)
+        return match.position
 
     def segment(self, msg: PointCloud2):
         """Segment one cloud (raises PointCloudFormatError / ValueError on bad input:

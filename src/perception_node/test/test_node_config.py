@@ -149,3 +149,32 @@ def test_a_camera_pose_of_no_finite_position_is_ignored():
             perception.destroy_node()
     finally:
         rclpy.try_shutdown()
+
+
+def test_a_cloud_is_described_from_the_pose_of_its_own_stamp():
+    # the node took the last pose received: a cloud taken before the camera moved, and
+    # segmented after the new pose had arrived, got the new viewpoint
+    import numpy as np
+    import rclpy
+    from builtin_interfaces.msg import Time
+    from geometry_msgs.msg import PoseStamped
+    from std_msgs.msg import Header
+
+    rclpy.init()
+    try:
+        perception = node.PerceptionNode()
+        try:
+            for sec, x in ((10, 0.5), (11, 2.0)):
+                pose = PoseStamped(header=Header(frame_id='world', stamp=Time(sec=sec)))
+                pose.pose.position.x, pose.pose.position.z = x, 1.5
+                perception._on_pose(pose)
+            def at(sec, frame='world'):
+                return perception._viewpoint(Header(frame_id=frame, stamp=Time(sec=sec))).tolist()
+            assert at(10) == [0.5, 0.0, 1.5]
+            assert at(11) == [2.0, 0.0, 1.5]
+            assert at(0) == [2.0, 0.0, 1.5]          # no stamp: the latest
+            assert at(10, 'map') == [0.0, 0.0, 1.6]  # no pose of that frame: sensor_position
+        finally:
+            perception.destroy_node()
+    finally:
+        rclpy.try_shutdown()
