@@ -27,7 +27,7 @@ Services
 Parameters (``config/anticipation_node.yaml``)
     ``horizon_s``, ``top_k``, ``seed``, ``min_history_s``, ``rate_hz`` and ``max_objects`` take
     effect when set at run time; ``model_path``, ``data_dir`` and ``history_s`` are read at
-    start-up only (a change is refused with that reason).
+    start-up only (read-only: a change is refused).
 
 The model is the GP-LCRF hand model (``hand_anticipation.py``), read on a worker thread: by
 default (``model_path: default``) the one shipped with the package (``data/default_model.npz``,
@@ -69,9 +69,10 @@ from pathlib import Path
 
 from perception_node.callback_guard import (guard_parameter_services, guarded, guarded_callback,
                                             guarded_parameters)
+from perception_node.parameter_conversion import ParameterSpec, declare_parameters
 from perception_node.run_node import run_node
 from perception_node.service_qos import SERVICE_QUEUE
-from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data
@@ -87,26 +88,6 @@ from .default_model import default_model_path, learn_default_model
 from .motion_library import RATE_HZ
 from .skeleton_history import ACCEPTED, RESTARTED, PersonHistories, history_from_frames
 
-_PARAMETERS = {
-    'model_path': ('default', 'Trained GP-LCRF hand model (.npz); "default": the model shipped '
-                              'with the package; empty: learn one at start-up from the UTKinect '
-                              'skeletons under data_dir (about half a minute).'),
-    'horizon_s': (3.0, 'Default anticipation horizon, seconds [1/15, 10] (one trajectory step '
-                       'at least).'),
-    'top_k': (3, 'Default number of futures returned (>= 1).'),
-    'seed': (0, 'Seed of the future sampler for the topic anticipations (>= 0).'),
-    'data_dir': ('', 'Shared data folder for start-up learning; empty: $SHARED_DATA_DIR or '
-                     '<repo>/../shared/data.'),
-    'rate_hz': (2.0, 'Rate of published anticipations per person, Hz (0, 30].'),
-    'history_s': (3.0, 'Seconds of skeleton history kept per person [1, 100].'),
-    'min_history_s': (0.6, 'Shortest history anticipated from, seconds (>= 0.6, < history_s).'),
-    'max_objects': (64, 'Most object tracks an anticipate request may carry (more: refused) and '
-                        'objects remembered from object_tracks (more: the one heard of longest '
-                        'ago is forgotten), >= 1.'),
-}
-#: Read at start-up only (the model and the per-person histories are built from them): a
-#: change at run time is refused, not silently ignored.
-STARTUP_ONLY = ('model_path', 'data_dir', 'history_s')
 # Most skeleton frames an Anticipate request may carry (100 s at 30 Hz): the service keeps
 # only the last history_s seconds, and each frame costs about 0.2 ms to convert and check.
 MAX_REQUEST_FRAMES = 3000
@@ -119,6 +100,34 @@ MIN_HORIZON_S = 1.0 / RATE_HZ
 MAX_HISTORY_S = 100.0
 KNOWN_OBJECT_CLASSES = ("cup", "microwave", "remote", "plate", "milk", "bowl", "book", "cloth",
                         "medcinebox", "box")
+
+#: The parameters; the read-only ones are read at start-up only (the model and the
+#: per-person histories are built from them): a change at run time is refused.
+_PARAMETERS = {
+    'model_path': ParameterSpec(
+        'default', 'Trained GP-LCRF hand model (.npz); "default": the model shipped with the '
+                   'package; empty: learn one at start-up from the UTKinect skeletons under '
+                   'data_dir (about half a minute).', read_only=True,
+        constraints='"default", empty, or the path of an .npz written by '
+                    'HandTrajectoryAnticipator.save'),
+    'horizon_s': ParameterSpec(3.0, 'Default anticipation horizon, seconds [1/15, 10] (one '
+                                    'trajectory step at least).', low=MIN_HORIZON_S, high=10.0,
+                               constraints="at most the loaded model's horizon"),
+    'top_k': ParameterSpec(3, 'Default number of futures returned (>= 1).', low=1),
+    'seed': ParameterSpec(0, 'Seed of the future sampler for the topic anticipations (>= 0).',
+                          low=0),
+    'data_dir': ParameterSpec('', 'Shared data folder for start-up learning; empty: '
+                                  '$SHARED_DATA_DIR or <repo>/../shared/data.', read_only=True),
+    'rate_hz': ParameterSpec(2.0, 'Rate of published anticipations per person, Hz (0, 30].'),
+    'history_s': ParameterSpec(3.0, 'Seconds of skeleton history kept per person [1, '
+                                    f'{MAX_HISTORY_S:g}].', low=1.0, high=MAX_HISTORY_S,
+                               read_only=True),
+    'min_history_s': ParameterSpec(0.6, 'Shortest history anticipated from, seconds (>= 0.6, '
+                                        '< history_s).', low=0.6, constraints='< history_s'),
+    'max_objects': ParameterSpec(64, 'Most object tracks an anticipate request may carry (more: '
+                                     'refused) and objects remembered from object_tracks (more: '
+                                     'the one heard of longest ago is forgotten), >= 1.', low=1),
+}
 
 
 @dataclass(frozen=True)
@@ -165,9 +174,7 @@ class AnticipationNode(Node):
 
     def __init__(self):
         super().__init__('anticipation_node')
-        for name, (default, description) in _PARAMETERS.items():
-            self.declare_parameter(name, default, ParameterDescriptor(description=description))
-        self.config = _config_from(self._values())
+        self.config = _config_from(declare_parameters(self, _PARAMETERS))
         log = self.get_logger()
         self.add_on_set_parameters_callback(
             guarded_parameters(self._on_set_parameters, log, SetParametersResult))
@@ -208,12 +215,8 @@ class AnticipationNode(Node):
         return {n: self.get_parameter(n).value for n in _PARAMETERS}
 
     def _on_set_parameters(self, params):
-        """Apply horizon_s, top_k, seed, min_history_s, rate_hz and max_objects; refuse
-        STARTUP_ONLY ones."""
-        fixed = sorted({p.name for p in params} & set(STARTUP_ONLY))
-        if fixed:
-            return SetParametersResult(successful=False,
-                                       reason=f'{", ".join(fixed)}: read at start-up only')
+        """Apply horizon_s, top_k, seed, min_history_s, rate_hz and max_objects (rclpy refuses
+        a change of the read-only ones before this callback)."""
         values = self._values()
         values.update({p.name: p.value for p in params})
         try:

@@ -41,7 +41,9 @@ def test_run_time_parameters_reach_the_config_and_the_timer(anticipation):
 def test_start_up_only_parameters_are_refused_with_the_reason(anticipation, name, value):
     before = anticipation.get_parameter(name).value
     result = _set(anticipation, name, value)
-    assert not result.successful and 'start-up only' in result.reason
+    # read-only parameters: rclpy refuses the change before the node's callback
+    assert not result.successful
+    assert result.reason == f'Trying to set a read-only parameter: {name}.'
     assert anticipation.get_parameter(name).value == before
 
 
@@ -128,11 +130,12 @@ def test_a_horizon_beyond_the_loaded_model_is_refused(anticipation):
     assert _set(anticipation, 'horizon_s', limit).successful
 
 
+# outside a declared range (seed, horizon_s): refused by rclpy, before the node's own check
 @pytest.mark.parametrize('name, value, words', [
-    ('seed', -1, 'seed: expected >= 0'),                    # numpy refuses it at every tick
+    ('seed', -1, 'Parameter seed out of range. Min: 0'),    # numpy refuses it at every tick
     ('min_history_s', 3.0, 'below history_s'),              # no history is ever that long
     ('min_history_s', float('nan'), 'min_history_s'),
-    ('horizon_s', 0.01, 'one trajectory step'),             # a future without a point
+    ('horizon_s', 0.01, 'Parameter horizon_s out of range Min: 0.0666'),  # no point in it
     ('horizon_s', float('nan'), 'horizon_s')])
 def test_values_that_would_silence_the_topic_are_refused(anticipation, name, value, words):
     before = getattr(anticipation.config, name)
@@ -216,7 +219,8 @@ def _wait_for_model(node):
 @pytest.mark.parametrize('value', [0, -3])
 def test_a_max_objects_below_one_is_refused(anticipation, value):
     result = _set(anticipation, 'max_objects', value)
-    assert not result.successful and 'max_objects: expected >= 1' in result.reason, result.reason
+    assert not result.successful, result.reason
+    assert result.reason.startswith('Parameter max_objects out of range. Min: 1,'), result.reason
     assert anticipation.config.max_objects == 64
 
 

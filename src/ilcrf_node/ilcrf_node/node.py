@@ -56,9 +56,10 @@ from importlib import resources
 
 from perception_node.callback_guard import (guard_parameter_services, guarded, guarded_parameters,
                                             internal_error)
+from perception_node.parameter_conversion import ParameterSpec, declare_parameters
 from perception_node.run_node import run_node
 from perception_node.service_qos import SERVICE_QUEUE
-from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup, ReentrantCallbackGroup
 from rclpy.node import Node
@@ -73,16 +74,6 @@ from .conversions import (heatmaps_to_msgs, humans_to_markers, humans_to_msgs, p
                           request_classes, request_to_scene)
 from .errors import ArrangementError
 from .ilcrf import ILCRF
-
-_PARAMETERS = {
-    'model_path': ('', 'Trained ILCRF model (.npz); empty: the model shipped with the package.'),
-    'alpha_h': (1.0, 'Concentration of the Dirichlet process over latent humans (finite, > 0).'),
-    'gibbs_sweeps': (40, 'Gibbs sweeps per inference (2 to 10000); the first quarter is burn-in.'),
-    'seed': (0, 'Default seed of the sampler (>= 0; used when a request gives seed 0).'),
-    'frame_id': ('world', 'Frame of the scene, the placements and the humans (a tf2 frame '
-                          'name: not empty, no leading "/").'),
-    'heatmap_resolution': (0.1, 'Cell edge of the placement heatmaps, metres (>= 0.01).'),
-}
 
 #: Most arrange_objects goals accepted at once (one samples, the others wait); a goal holds
 #: an executor thread while it waits, so the executor has two threads more (the service, and
@@ -115,6 +106,23 @@ MAX_GIBBS_SWEEPS = 10_000
 #: be 4e8 cells per class (gigabytes), and 1e-9 m failed with OverflowError.
 MIN_HEATMAP_RESOLUTION_M = 0.01
 
+_PARAMETERS = {
+    'model_path': ParameterSpec('', 'Trained ILCRF model (.npz); empty: the model shipped with '
+                                    'the package.'),
+    'alpha_h': ParameterSpec(1.0, 'Concentration of the Dirichlet process over latent humans '
+                                  '(finite, > 0).'),
+    'gibbs_sweeps': ParameterSpec(40, f'Gibbs sweeps per inference (2 to {MAX_GIBBS_SWEEPS}); the '
+                                      'first quarter is burn-in.', low=2, high=MAX_GIBBS_SWEEPS),
+    'seed': ParameterSpec(0, 'Default seed of the sampler (>= 0; used when a request gives seed '
+                             '0).', low=0),
+    'frame_id': ParameterSpec('world', 'Frame of the scene, the placements and the humans (a tf2 '
+                                       'frame name: not empty, no leading "/").',
+                              constraints='not empty (nor blank), no leading "/"'),
+    'heatmap_resolution': ParameterSpec(0.1, 'Cell edge of the placement heatmaps, metres '
+                                             f'(finite, >= {MIN_HEATMAP_RESOLUTION_M}).',
+                                        low=MIN_HEATMAP_RESOLUTION_M),
+}
+
 
 def _check(name, value):
     # each was accepted and then failed every request with an unclear message
@@ -144,11 +152,10 @@ class IlcrfNode(Node):
 
     def __init__(self):
         super().__init__('ilcrf_node')
-        for name, (default, description) in _PARAMETERS.items():
-            self.declare_parameter(name, default, ParameterDescriptor(description=description))
+        for name, value in declare_parameters(self, _PARAMETERS).items():
             # start-up values get the same check as changes (a zero heatmap_resolution
             # would otherwise fail every request)
-            reason = _check(name, self.get_parameter(name).value)
+            reason = _check(name, value)
             if reason:
                 raise ValueError(reason)
         self._config = self._read_params()

@@ -33,7 +33,7 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 from geometry_msgs.msg import PoseStamped
-from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data
@@ -44,6 +44,7 @@ from sensor_msgs.msg import PointCloud2
 from visualization_msgs.msg import MarkerArray
 
 from .marker_conversion import add_edges, segments_to_markers
+from .parameter_conversion import ParameterSpec, declare_parameters
 from .pipeline import PerceptionParams, segment_geometries, segment_scene
 from .plane_clustering import PlaneClusteringParams, segment_planes_and_clusters
 from .pointcloud2 import PointCloudFormatError, cloud_to_arrays
@@ -67,51 +68,80 @@ POSE_TOLERANCE_S = 0.02
 #: Longest wait of a cloud for its own pose, still on its way (seconds).
 POSE_WAIT_S = 0.2
 
+#: The choices of ``method``, for its descriptor.
+_METHOD_CHOICES = ' or '.join(f'"{m}"' for m in METHODS)
+
 _PARAMETERS = {
-    # name: (default, description)
-    'method': ('region_growing', 'Segmenter: "region_growing" (thesis Sec. 2.1, with the Cornell '
-                                 'features) or "plane_clustering" (RANSAC planes + DBSCAN, no '
-                                 'features).'),
-    'max_points': (2_000_000, 'Largest cloud accepted, points; larger clouds are refused '
-                              '(bounded memory).'),
-    'sensor_position': ([0.0, 0.0, 1.6], 'Sensor position [x, y, z] in the cloud frame, metres '
-                                         f'(finite, within {MAX_COORDINATE_M:.0f} m), used until '
-                                         'camera/pose gives one.'),
-    'marker_stride': (8, 'Draw every n-th point of each segment in segment_markers (>= 1).'),
-    'voxel_size': (0.02, 'plane_clustering: voxel edge of the downsampled cloud, metres '
-                          '(finite, > 0).'),
-    'plane_distance': (0.03, 'plane_clustering: RANSAC inlier distance of a plane, metres '
-                              '(finite, > 0).'),
-    'max_planes': (8, 'plane_clustering: most large planes removed before clustering (>= 0).'),
-    'min_plane_points': (3000, 'plane_clustering: fewest points of a removed plane (>= 0).'),
-    'cluster_eps': (0.05, 'plane_clustering: DBSCAN neighbourhood radius, metres (finite, > 0).'),
-    'min_cluster_points': (10, 'plane_clustering: DBSCAN core-point neighbourhood size (>= 0).'),
-    'min_segment_points': (200, 'plane_clustering: fewest points of a reported segment (>= 0).'),
-    'seed': (0, 'plane_clustering: seed of the RANSAC sampler (>= 0).'),
+    'method': ParameterSpec('region_growing', 'Segmenter: "region_growing" (thesis Sec. 2.1, with '
+                                              'the Cornell features) or "plane_clustering" (RANSAC '
+                                              'planes + DBSCAN, no features).',
+                            constraints=f'one of {_METHOD_CHOICES}'),
+    'max_points': ParameterSpec(2_000_000, 'Largest cloud accepted, points (>= 1); larger clouds '
+                                           'are refused (bounded memory).', low=1),
+    'sensor_position': ParameterSpec(
+        [0.0, 0.0, 1.6], 'Sensor position [x, y, z] in the cloud frame, metres (finite, within '
+                         f'{MAX_COORDINATE_M:.0f} m), used until camera/pose gives one.',
+        constraints=f'3 finite values, each within [-{MAX_COORDINATE_M:.0f}, '
+                    f'{MAX_COORDINATE_M:.0f}] m'),
+    'marker_stride': ParameterSpec(8, 'Draw every n-th point of each segment in segment_markers '
+                                      '(>= 1).', low=1),
+    'voxel_size': ParameterSpec(0.02, 'plane_clustering: voxel edge of the downsampled cloud, '
+                                      'metres (finite, > 0).'),
+    'plane_distance': ParameterSpec(0.03, 'plane_clustering: RANSAC inlier distance of a plane, '
+                                          'metres (finite, > 0).'),
+    'max_planes': ParameterSpec(8, 'plane_clustering: most large planes removed before '
+                                   'clustering (>= 0).', low=0),
+    'min_plane_points': ParameterSpec(3000, 'plane_clustering: fewest points of a removed plane '
+                                            '(>= 0).', low=0),
+    'cluster_eps': ParameterSpec(0.05, 'plane_clustering: DBSCAN neighbourhood radius, metres '
+                                       '(finite, > 0).'),
+    'min_cluster_points': ParameterSpec(10, 'plane_clustering: DBSCAN core-point neighbourhood '
+                                            'size (>= 0).', low=0),
+    'min_segment_points': ParameterSpec(200, 'plane_clustering: fewest points of a reported '
+                                             'segment (>= 0).', low=0),
+    'seed': ParameterSpec(0, 'plane_clustering: seed of the RANSAC sampler (>= 0).', low=0),
 }
-_RG_DESCRIPTIONS = {
-    'angle_threshold_deg': 'Largest normal angle between neighbours of a region, degrees (0, 90).',
-    'curvature_threshold': 'Largest surface variation of a point that propagates growth, (0, 1/3].',
-    'distance_threshold_m': 'Euclidean continuity between neighbours, metres (finite, > 0).',
-    'distance_threshold_quadratic': 'Range-dependent continuity term, 1/metres (finite, >= 0).',
-    'min_segment_size': 'Fewest points of a segment (>= 1).',
-    'max_segment_size': 'Most points of a segment (>= min_segment_size).',
-    'stride': 'Grow on every n-th row and column of an organised cloud (>= 1).',
-    'window': 'Odd normal-estimation window on that grid, pixels (>= 3).',
-    'adaptive_range_m': 'Range beyond which the window grows with range, metres (finite, >= 0; '
-                        '0: off).',
-    'max_window_scale': 'Largest growth of the window (finite, >= 1).',
-    'relaxed_curvature_threshold': 'Second-pass curvature threshold for small curved objects '
-                                   '[0, 1/3] (0: off).',
-    'relaxed_angle_threshold_deg': 'Second-pass normal-angle threshold, degrees (0, 90).',
-    'absorb_rounds': 'Rings of border points regions absorb (>= 0).',
-    'cluster_remainder': 'Group what no region took by continuity alone.',
-    'voxel_size_m': 'Unorganised clouds: voxel edge, metres (finite, >= 0; 0: none).',
-    'radius_m': 'Unorganised clouds: neighbourhood radius, metres (finite, > 0).',
-    'max_nn': 'Unorganised clouds: most neighbours per point (>= 3).',
-    'feature_stride': 'Feature statistics from every n-th row and column (>= 1).',
-    'edge_features': 'Compute the Eq. 2.1 edge features.',
-    'edge_max_points': 'Points per segment in the edge closest-point search (>= 1).',
+#: The region-growing parameters (``region_growing.<name>``; defaults from PerceptionParams):
+#: description and range, as RegionGrowing._check_params and PerceptionParams check them.
+_RG_SPECS = {
+    'angle_threshold_deg': dict(description='Largest normal angle between neighbours of a '
+                                            'region, degrees (0, 90).'),
+    'curvature_threshold': dict(description='Largest surface variation of a point that '
+                                            'propagates growth, (0, 1/3].'),
+    'distance_threshold_m': dict(description='Euclidean continuity between neighbours, metres '
+                                             '(finite, > 0).'),
+    'distance_threshold_quadratic': dict(description='Range-dependent continuity term, '
+                                                     '1/metres (finite, >= 0).', low=0.0),
+    'min_segment_size': dict(description='Fewest points of a segment (>= 1, <= '
+                                         'max_segment_size).', low=1,
+                             constraints='<= region_growing.max_segment_size'),
+    'max_segment_size': dict(description='Most points of a segment (>= min_segment_size).',
+                             low=1, constraints='>= region_growing.min_segment_size'),
+    'stride': dict(description='Grow on every n-th row and column of an organised cloud '
+                               '(>= 1).', low=1),
+    'window': dict(description='Odd normal-estimation window on that grid, pixels (>= 3).',
+                   low=3, step=2),
+    'adaptive_range_m': dict(description='Range beyond which the window grows with range, '
+                                         'metres (finite, >= 0; 0: off).', low=0.0),
+    'max_window_scale': dict(description='Largest growth of the window (finite, >= 1).',
+                             low=1.0),
+    'relaxed_curvature_threshold': dict(description='Second-pass curvature threshold for small '
+                                                    'curved objects [0, 1/3] (0: off).',
+                                        low=0.0, high=1.0 / 3.0),
+    'relaxed_angle_threshold_deg': dict(description='Second-pass normal-angle threshold, '
+                                                    'degrees (0, 90).'),
+    'absorb_rounds': dict(description='Rings of border points regions absorb (>= 0).', low=0),
+    'cluster_remainder': dict(description='Group what no region took by continuity alone.'),
+    'voxel_size_m': dict(description='Unorganised clouds: voxel edge, metres (finite, >= 0; '
+                                     '0: none).', low=0.0),
+    'radius_m': dict(description='Unorganised clouds: neighbourhood radius, metres (finite, '
+                                 '> 0).'),
+    'max_nn': dict(description='Unorganised clouds: most neighbours per point (>= 3).', low=3),
+    'feature_stride': dict(description='Feature statistics from every n-th row and column '
+                                       '(>= 1).', low=1),
+    'edge_features': dict(description='Compute the Eq. 2.1 edge features.'),
+    'edge_max_points': dict(description='Points per segment in the edge closest-point search '
+                                        '(>= 1).', low=1),
 }
 
 
@@ -148,9 +178,10 @@ def _config_from(values: dict) -> PerceptionConfig:
 
 
 def _all_parameters() -> dict:
+    """Every parameter of the node, ``{name: ParameterSpec}``."""
     out = dict(_PARAMETERS)
     for name, default in PerceptionParams().as_dict().items():
-        out[RG_PREFIX + name] = (default, _RG_DESCRIPTIONS[name])
+        out[RG_PREFIX + name] = ParameterSpec(default, **_RG_SPECS[name])
     return out
 
 
@@ -160,9 +191,7 @@ class PerceptionNode(Node):
     def __init__(self):
         super().__init__('perception_node')
         self._param_specs = _all_parameters()
-        for name, (default, description) in self._param_specs.items():
-            self.declare_parameter(name, default, ParameterDescriptor(description=description))
-        self.config = _config_from(self._parameter_values())
+        self.config = _config_from(declare_parameters(self, self._param_specs))
         log = self.get_logger()
         self.add_on_set_parameters_callback(
             guarded_parameters(self._on_set_parameters, log, SetParametersResult))

@@ -6,7 +6,7 @@ node = pytest.importorskip('perception_node.node',
 
 
 def _values(**overrides):
-    values = {name: default for name, (default, _) in node._all_parameters().items()}
+    values = {name: spec.default for name, spec in node._all_parameters().items()}
     values.update(overrides)
     return values
 
@@ -24,7 +24,7 @@ def test_every_pipeline_parameter_is_declared_with_a_description():
     declared = node._all_parameters()
     for name in PerceptionParams().as_dict():
         assert node.RG_PREFIX + name in declared
-        assert declared[node.RG_PREFIX + name][1]
+        assert declared[node.RG_PREFIX + name].description
 
 
 @pytest.mark.parametrize('overrides, match', [
@@ -46,8 +46,8 @@ def test_bad_parameters_are_refused_naming_them(overrides, match):
         node._config_from(_values(**overrides))
 
 
-FLOAT_PARAMETERS = sorted(name for name, (default, _) in node._all_parameters().items()
-                          if isinstance(default, float))
+FLOAT_PARAMETERS = sorted(name for name, spec in node._all_parameters().items()
+                          if isinstance(spec.default, float))
 
 
 def test_the_float_parameters_are_the_ones_checked_below():

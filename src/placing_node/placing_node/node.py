@@ -48,13 +48,14 @@ from dataclasses import dataclass
 
 import numpy as np
 import pybullet as pb
-from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.node import Node
 from scene_interfaces.msg import ObjectPlacement
 from scene_interfaces.srv import PlanPlacements
 
 from perception_node.callback_guard import guard_parameter_services, guarded, guarded_parameters
+from perception_node.parameter_conversion import ParameterSpec, declare_parameters
 from perception_node.run_node import run_node
 from perception_node.service_qos import SERVICE_QUEUE
 from placing_node.cloud_models import CloudModelSettings
@@ -63,29 +64,43 @@ from placing_node.conversion import cloud_points, pose_msg
 from placing_node.features import FeatureSettings
 from placing_node.ranking import PlacementModel, RankSettings, rank_and_screen, shipped_model_path
 
-_PARAMETERS = {
-    'model_path': ('', 'Trained placing model (.npz); empty: the model shipped with the package.'),
-    'known_pair_model': (True, "Rank a request whose object and area item_class name a task of the model "
-                               "('<object>|<area>', e.g. plate|rack1) with that task's own weights (SESO); "
-                               "otherwise, or when false, with the vote of all tasks (NENO)."),
-    'top_k': (5, 'Default number of ranked placements per object (>= 1).'),
-    'seed': (0, 'Seed of candidate sampling (>= 0); the same request gives the same answer.'),
-    'n_candidates': (300, 'Candidate placements sampled per request [1, 2000].'),
-    'reject_colliding': (True, "Drop the sampled candidates that start inside the area's collision model "
-                               "(built from its cloud, a penetration query each) before ranking."),
-    'max_stability_checks': (30, 'With check_stability: most ranked placements simulated per request (>= 1).'),
-    'object_model': ('hull', "For reject_colliding and check_stability: the object's collision model built from its cloud, "
-                             "'hull' (one convex hull) or 'parts' (convex parts of an octree, keeps hollows)."),
-    'area_model': ('parts', "For reject_colliding and check_stability: the area's collision model built from its cloud, "
-                            "'parts' (convex parts of an octree) or 'cubes' (one 7.5 mm cube per 5 mm voxel)."),
-}
-
-
-
 # Most candidates per request: every candidate moves every object point (up to 20,000) for its
 # features, so memory grows with n_candidates: 1,000 candidates of a 20,000-point object took
 # 25 s and 2.9 GB here; 10^9 failed after 47 s asking for a 60 GiB array.
 MAX_CANDIDATES = 2000
+
+#: The choices of the collision-model parameters.
+OBJECT_MODELS = ('hull', 'parts')
+AREA_MODELS = ('parts', 'cubes')
+
+_PARAMETERS = {
+    'model_path': ParameterSpec('', 'Trained placing model (.npz); empty: the model shipped with '
+                                    'the package.',
+                                constraints='empty, or the path of an .npz written by '
+                                            'PlacementModel.save'),
+    'known_pair_model': ParameterSpec(
+        True, "Rank a request whose object and area item_class name a task of the model "
+              "('<object>|<area>', e.g. plate|rack1) with that task's own weights (SESO); "
+              "otherwise, or when false, with the vote of all tasks (NENO)."),
+    'top_k': ParameterSpec(5, 'Default number of ranked placements per object (>= 1).', low=1),
+    'seed': ParameterSpec(0, 'Seed of candidate sampling (>= 0); the same request gives the same '
+                             'answer.', low=0),
+    'n_candidates': ParameterSpec(300, 'Candidate placements sampled per request [1, '
+                                       f'{MAX_CANDIDATES}].', low=1, high=MAX_CANDIDATES),
+    'reject_colliding': ParameterSpec(
+        True, "Drop the sampled candidates that start inside the area's collision model (built "
+              "from its cloud, a penetration query each) before ranking."),
+    'max_stability_checks': ParameterSpec(30, 'With check_stability: most ranked placements '
+                                              'simulated per request (>= 1).', low=1),
+    'object_model': ParameterSpec(
+        'hull', "For reject_colliding and check_stability: the object's collision model built "
+                "from its cloud, 'hull' (one convex hull) or 'parts' (convex parts of an octree, "
+                "keeps hollows).", constraints=f'one of {OBJECT_MODELS}'),
+    'area_model': ParameterSpec(
+        'parts', "For reject_colliding and check_stability: the area's collision model built "
+                 "from its cloud, 'parts' (convex parts of an octree) or 'cubes' (one 7.5 mm "
+                 "cube per 5 mm voxel).", constraints=f'one of {AREA_MODELS}'),
+}
 
 
 @dataclass(frozen=True)
@@ -111,7 +126,7 @@ def _config_from(values: dict) -> PlacingConfig:
         raise ValueError(f"n_candidates: expected at most {MAX_CANDIDATES}, got {values['n_candidates']}")
     if values['seed'] < 0:      # numpy's generators take no negative seed
         raise ValueError(f"seed: expected >= 0, got {values['seed']}")
-    for name, choices in (('object_model', ('parts', 'hull')), ('area_model', ('parts', 'cubes'))):
+    for name, choices in (('object_model', OBJECT_MODELS), ('area_model', AREA_MODELS)):
         if values[name] not in choices:
             raise ValueError(f'{name}: expected one of {choices}, got {values[name]!r}')
     path = values['model_path'] or shipped_model_path()
@@ -162,9 +177,7 @@ class PlacingNode(Node):
 
     def __init__(self):
         super().__init__('placing_node')
-        for name, (default, description) in _PARAMETERS.items():
-            self.declare_parameter(name, default, ParameterDescriptor(description=description))
-        self.config = _config_from(self._parameter_values())
+        self.config = _config_from(declare_parameters(self, _PARAMETERS))
         self.model = _load_model(self.config.model_path)
         log = self.get_logger()
         self.add_on_set_parameters_callback(

@@ -250,4 +250,4 @@ def test_the_parameter_file_gives_the_node_defaults():
     from placing_node.node import _PARAMETERS
     config = Path(__file__).resolve().parents[1] / 'config' / 'placing_node.yaml'
     values = yaml.safe_load(config.read_text())['/**']['ros__parameters']
-    assert values == {name: default for name, (default, _) in _PARAMETERS.items()}
+    assert values == {name: spec.default for name, spec in _PARAMETERS.items()}

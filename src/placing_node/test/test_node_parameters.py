@@ -41,8 +41,9 @@ def test_bad_parameters_are_refused_and_requests_still_answered(tmp_path):
     (tmp_path / 'text.npz').write_text('not a model')
     PlacementModel(np.zeros((1, 10)), [0.0], ['box|table']).save(tmp_path / 'ten.npz')
     refused = (
-        ('seed', -1, 'seed: expected >= 0'),     # was accepted; every request then failed
-        ('n_candidates', 10 ** 9, 'n_candidates: expected at most 2000'),   # a 60 GiB array
+        # outside the declared ranges: refused by rclpy, before the node's own check
+        ('seed', -1, 'Parameter seed out of range. Min: 0'),  # accepted; then every request failed
+        ('n_candidates', 10 ** 9, 'Parameter n_candidates out of range. Min: 1, Max: 2000'),  # 60 GiB
         ('model_path', str(tmp_path / 'no_keys.npz'), 'is no placing model'),  # 'internal error'
         ('model_path', str(tmp_path / 'text.npz'), 'PlacementModel.save): not an .npz file'),
         ('model_path', str(tmp_path / 'ten.npz'), 'weighs 10 features, the node computes 145'))

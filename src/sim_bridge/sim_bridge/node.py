@@ -43,9 +43,10 @@ from geometry_msgs.msg import Pose, PoseStamped
 from perception_node.pointcloud2 import cloud_to_arrays
 from perception_node.callback_guard import (guard_parameter_services, guarded, guarded_callback,
                                             guarded_parameters)
+from perception_node.parameter_conversion import ParameterSpec, declare_parameters
 from perception_node.run_node import run_node
 from perception_node.service_qos import SERVICE_QUEUE
-from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.exceptions import InvalidHandle
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
@@ -61,31 +62,47 @@ from std_srvs.srv import Trigger
 
 from . import image_conversion
 from .ground_truth_conversion import ground_truth_message
-from .scene_format import SceneError
+from .scene_format import ROOM_TYPES, SceneError
 from .simulator import Simulator
 from .tabletop_world import DEFAULT_CAMERA_EYE, DEFAULT_CAMERA_TARGET
 
+#: The parameters: only the camera's change at run time (read-only: the others are read at
+#: start-up, a change of them is refused).
 _PARAMETERS = {
-    'rate_hz': (5.0, 'Publication rate of the camera topics, Hz (0 < rate <= 30).'),
-    'frame_id': ('world', 'Frame of the clouds and poses (z up; a tf2 frame name: not empty, '
-                          'no leading "/").'),
-    'camera_eye': ([float(v) for v in DEFAULT_CAMERA_EYE],
-                   'Camera position [x, y, z], metres, world frame; at start-up, the tabletop '
-                   'demo room\'s camera (inside its walls, 0.05-2.45 m high, not in the table; '
-                   'a start-up scene is shown from its own view instead).'),
-    'camera_target': ([float(v) for v in DEFAULT_CAMERA_TARGET],
-                      'Point the camera looks at [x, y, z], metres, world frame.'),
-    'noise': (True, 'Apply the Kinect depth noise and disparity quantisation.'),
-    'seed': (0, 'Seed of the depth noise (>= 0).'),
-    'publish_images': (True, 'Also publish the colour and depth images and camera info.'),
-    'publish_ground_truth': (True, 'Publish sim/ground_truth with every frame.'),
-    'textures': (True, 'Procedural textures on floors, walls, wood and fabric of scenes '
-                       '(about 15 % of the render time).'),
-    'scene_file': ('', 'Scene file to load at start-up (empty: see room_type).'),
-    'room_type': ('', 'Room to generate at start-up when scene_file is empty: office, kitchen, '
-                      'living_room or bedroom (empty: the tabletop demo room).'),
-    'room_seed': (0, 'Layout seed of the generated start-up room (>= 0).'),
-    'arrangement': (0, 'Arrangement index of the generated start-up room (>= 0).'),
+    'rate_hz': ParameterSpec(5.0, 'Publication rate of the camera topics, Hz (0 < rate <= 30).',
+                             read_only=True),
+    'frame_id': ParameterSpec('world', 'Frame of the clouds and poses (z up; a tf2 frame name: '
+                                       'not empty, no leading "/").', read_only=True,
+                              constraints='not empty (nor blank), no leading "/"'),
+    'camera_eye': ParameterSpec(
+        [float(v) for v in DEFAULT_CAMERA_EYE],
+        'Camera position [x, y, z], metres, world frame; at start-up, the tabletop demo room\'s '
+        'camera (inside its walls, 0.05-2.45 m high, not in the table; a start-up scene is shown '
+        'from its own view instead).',
+        constraints='3 finite values; inside the current room, not in furniture'),
+    'camera_target': ParameterSpec([float(v) for v in DEFAULT_CAMERA_TARGET],
+                                   'Point the camera looks at [x, y, z], metres, world frame.',
+                                   constraints='3 finite values, not equal to camera_eye'),
+    'noise': ParameterSpec(True, 'Apply the Kinect depth noise and disparity quantisation.',
+                           read_only=True),
+    'seed': ParameterSpec(0, 'Seed of the depth noise (>= 0).', low=0, read_only=True),
+    'publish_images': ParameterSpec(True, 'Also publish the colour and depth images and camera '
+                                          'info.', read_only=True),
+    'publish_ground_truth': ParameterSpec(True, 'Publish sim/ground_truth with every frame.',
+                                          read_only=True),
+    'textures': ParameterSpec(True, 'Procedural textures on floors, walls, wood and fabric of '
+                                    'scenes (about 15 % of the render time).', read_only=True),
+    'scene_file': ParameterSpec('', 'Scene file to load at start-up (empty: see room_type).',
+                                read_only=True),
+    'room_type': ParameterSpec('', 'Room to generate at start-up when scene_file is empty: '
+                                   'office, kitchen, living_room or bedroom (empty: the tabletop '
+                                   'demo room).', read_only=True,
+                               constraints=f'empty or one of {ROOM_TYPES} (another: the tabletop '
+                                           'demo room, with an error logged)'),
+    'room_seed': ParameterSpec(0, 'Layout seed of the generated start-up room (>= 0).', low=0,
+                               read_only=True),
+    'arrangement': ParameterSpec(0, 'Arrangement index of the generated start-up room (>= 0).',
+                                 low=0, read_only=True),
 }
 
 #: Latched: a late subscriber gets the last ground truth.
@@ -143,9 +160,7 @@ class SimBridgeNode(Node):
         # before Node.__init__: the overrides below may be called from it
         self._parameters_lock = threading.RLock()
         super().__init__('sim_bridge')
-        for name, (default, description) in _PARAMETERS.items():
-            self.declare_parameter(name, default, ParameterDescriptor(description=description))
-        values = {name: self.get_parameter(name).value for name in _PARAMETERS}
+        values = declare_parameters(self, _PARAMETERS)
         values['camera_eye'] = tuple(float(v) for v in values['camera_eye'])
         values['camera_target'] = tuple(float(v) for v in values['camera_target'])
         self.config = SimBridgeConfig(**values)
@@ -349,12 +364,9 @@ class SimBridgeNode(Node):
 
     def _on_set_parameters(self, parameters):
         """Move the camera when camera_eye / camera_target change; refuse bad poses."""
+        # the others are read-only: rclpy refuses them before this callback, also when set
+        # together with the camera (accepted, they would be silently ignored)
         new = {p.name: p.value for p in parameters}
-        # also when set together with the camera: accepted, they would be silently ignored
-        fixed = sorted(set(new) & (set(_PARAMETERS) - {'camera_eye', 'camera_target'}))
-        if fixed:
-            return SetParametersResult(successful=False,
-                                       reason=f'{", ".join(fixed)}: read at start-up only')
         if 'camera_eye' not in new and 'camera_target' not in new:
             return SetParametersResult(successful=True)
         eye = new.get('camera_eye', self.get_parameter('camera_eye').value)
