@@ -27,8 +27,11 @@ area is needed):
 * **The area** becomes static geometry, from its cloud on a 5 mm voxel
   grid (``area_voxel``; at most ``max_area_voxels`` voxels): the convex
   parts of :func:`octree_parts` (``area_model='parts'``, cells of
-  ``area_cell`` down to ``area_min_cell``: a table top becomes a few slabs,
-  a rack's tines stay separate posts, a hook keeps its arm), or one cube of
+  ``area_cell`` down to ``area_min_cell``: a rack's tines stay separate
+  posts, a hook keeps its arm; with ``area_merge``, the default, whole flat
+  neighbouring cells are then merged, :mod:`placing_node.flat_merge`, so
+  that a smooth flat table top becomes a few slabs instead of one per 8 cm
+  cell, while gaps, notches and posts stay as they were), or one cube of
   side ``area_box`` centred on each voxel's points (``area_model='cubes'``;
   7.5 mm on 5 mm closes the holes that sensor dropout leaves, but a large
   table makes tens of thousands of cubes, slow to build).  A height field
@@ -60,6 +63,7 @@ from scipy.spatial import ConvexHull, QhullError
 
 from placing_node.catalog import ShapeModel
 from placing_node.clouds import PlacingInputError, check_cloud, check_poses
+from placing_node.flat_merge import FlatCell, merge_flat_cells
 from placing_node.labeller import LabelSettings, StabilityLabeller
 from placing_node.views import voxel_downsample
 
@@ -76,6 +80,15 @@ class CloudModelSettings:
         the object's :func:`octree_parts` (largest and smallest cells, flatness, overlap)
     area_model : str, the area: ``'parts'`` (:func:`octree_parts`, the default) or ``'cubes'`` (one per voxel)
     area_cell, area_min_cell, area_flatness, area_margin : float, metres, the area's :func:`octree_parts`
+    area_merge : bool, merge whole flat neighbouring cells of the area's parts into larger flat parts
+        (:mod:`placing_node.flat_merge`, its tests on a lattice of half ``area_voxel``).  Default
+        true: on the development seed (seed 1, 27 pairs x 100 placements) it left the 27 perceived
+        areas' models as they were (same agreement, 0.888), and it makes a smooth 1 m table one
+        slab instead of 169, which is what a check on it costs (docs/results/placing.md)
+    area_merge_rise : float, metres, largest height by which a merged part may rise above (or sink
+        below) the cells' parts it replaces: 1 mm, so that a merge simplifies the model without
+        moving its surface (without the bound, on seed 1, the noisy clouds' merged tops rose and
+        the agreement fell to 0.885)
     area_voxel, area_box : float, metres, grid and cube side of ``'cubes'``
     min_part_points : int, cells with fewer points make no part
     min_thickness : float, metres, thinner clouds or parts are thickened to it
@@ -94,6 +107,8 @@ class CloudModelSettings:
     area_min_cell: float = 0.01
     area_flatness: float = 0.012
     area_margin: float = 0.006
+    area_merge: bool = True
+    area_merge_rise: float = 0.001
     area_voxel: float = 0.005
     area_box: float = 0.0075
     min_part_points: int = 6
@@ -190,7 +205,8 @@ def convex_mass_properties(vertices):
     return volume, centroid, moment - volume * np.outer(d, d)
 
 
-def octree_parts(points, max_cell, min_cell, flatness, margin, min_points, min_thickness):
+def octree_parts(points, max_cell, min_cell, flatness, margin, min_points, min_thickness, merge_resolution=None,
+                 merge_rise=0.0):
     """Convex parts of a cloud by octree splitting: flat cells are one part, others split.
 
     The cloud is cut into cells of ``max_cell`` metres (a grid anchored at its
@@ -203,8 +219,12 @@ def octree_parts(points, max_cell, min_cell, flatness, margin, min_points, min_t
     rack's tines stay separate posts, while the hull of a tine and the floor
     it stands on, which would fill the space beside the tine, is avoided.
     With ``max_cell == min_cell`` this is a regular grid.  Cells with fewer
-    than ``min_points`` of their own points make no part.  The result is
-    deterministic.
+    than ``min_points`` of their own points make no part.  With
+    ``merge_resolution``, whole flat top-level cells are then merged into
+    larger flat parts (:func:`placing_node.flat_merge.merge_flat_cells`, with
+    the same ``flatness``, gaps up to ``margin``, heights within
+    ``merge_rise`` of the cells' parts and a lattice of ``merge_resolution``):
+    a flat table becomes a few slabs instead of one per cell.  The result is deterministic.
 
     Parameters
     ----------
@@ -215,6 +235,8 @@ def octree_parts(points, max_cell, min_cell, flatness, margin, min_points, min_t
     margin : float, metres
     min_points : int
     min_thickness : float, metres, parts thinner than this are thickened to it
+    merge_resolution : float or None, metres, lattice spacing of the merge's tests (None: no merge)
+    merge_rise : float, metres, largest height by which a merged part may leave the cells' parts
 
     Returns
     -------
@@ -238,31 +260,48 @@ def octree_parts(points, max_cell, min_cell, flatness, margin, min_points, min_t
         p = points[idx]
         return idx[np.all((p >= c_lo - margin) & (p <= c_lo + size + margin), axis=1)]
 
-    # each cell carries the indices of the points within margin of it (margin < max_cell:
-    # they lie in the 27 top-level cells around it), so no cell scans the whole cloud
+    # a cell is (lower corner, side, indices of the points within margin of it, top-level key or
+    # None); margin < max_cell: those points lie in the 27 top-level cells around it, so no cell
+    # scans the whole cloud
     cells = []
     for k in keys[::-1]:
         idx = np.sort(np.concatenate([in_cell.get(tuple(k + o), none) for o in neighbours]))
-        cells.append((lo + k * max_cell, max_cell, within(idx, lo + k * max_cell, max_cell)))
+        cells.append((lo + k * max_cell, max_cell, within(idx, lo + k * max_cell, max_cell), tuple(k.tolist())))
     octants = np.array([[x, y, z] for x in (0, 1) for y in (0, 1) for z in (0, 1)], dtype=float)
-    parts = []
+    parts, whole, split = [], {}, set()
     while cells:
-        c_lo, size, near = cells.pop()
+        c_lo, size, near, key = cells.pop()
         members = points[near]
-        own = members[np.all((members >= c_lo) & (members < c_lo + size), axis=1)]
+        inside = np.all((members >= c_lo) & (members < c_lo + size), axis=1)
+        own = members[inside]
         if len(own) < min_points:
             continue
         centred = own - own.mean(axis=0)
         thin_axis = np.linalg.svd(centred, full_matrices=False)[2][-1]
-        if np.ptp(centred @ thin_axis) > flatness and size / 2 >= min_cell * (1 - 1e-9):
-            cells.extend((c_lo + o * size / 2, size / 2, within(near, c_lo + o * size / 2, size / 2))
+        flat = np.ptp(centred @ thin_axis) <= flatness
+        if key is not None and not flat:
+            split.add(key)  # split, or kept whole at min_cell: the merge leaves its block alone
+        if not flat and size / 2 >= min_cell * (1 - 1e-9):
+            cells.extend((c_lo + o * size / 2, size / 2, within(near, c_lo + o * size / 2, size / 2), None)
                          for o in octants[::-1])
             continue
         try:
             parts.append(hull_vertices(members, min_thickness))
         except PlacingInputError:
             continue  # a cell of collinear points: its neighbours cover it
-    return parts
+        if key is not None and flat:
+            whole[key] = (len(parts) - 1, FlatCell(key, near[inside], parts[-1]))
+    if merge_resolution is None or len(whole) < 2:
+        return parts
+    groups = merge_flat_cells(points, [c for _, c in whole.values()], split, flatness, margin, merge_rise,
+                              merge_resolution)
+    merged, dropped = {}, set()  # a group's part replaces that of its first cell; its other cells' go
+    for g in groups:
+        if len(g.keys) > 1:
+            first, *rest = sorted(whole[k][0] for k in g.keys)
+            merged[first] = g.vertices
+            dropped.update(rest)
+    return [merged.get(i, p) for i, p in enumerate(parts) if i not in dropped]
 
 
 @dataclass(frozen=True)
@@ -380,7 +419,9 @@ def area_model_from_cloud(points, settings=CloudModelSettings(), name='cloud_are
                                 f'the {settings.max_area_voxels} accepted: crop the cloud to the placing area')
     if settings.area_model == 'parts':
         parts = octree_parts(centres, settings.area_cell, settings.area_min_cell, settings.area_flatness,
-                             settings.area_margin, settings.min_part_points, settings.min_thickness)
+                             settings.area_margin, settings.min_part_points, settings.min_thickness,
+                             merge_resolution=settings.area_voxel / 2 if settings.area_merge else None,
+                             merge_rise=settings.area_merge_rise)
         if not parts:
             raise PlacingInputError('area_points: too sparse for a collision model (no cell holds '
                                     f'{settings.min_part_points} points)')

@@ -122,10 +122,12 @@ def time_request(object_name, area_name, model, rng, top_k=5, max_checks=30, n_c
             'truly_stable_preferred': liked.tolist()}
 
 
-# object model / area model of each variant; 'hull' is the node's default
+# object model / area model of each variant; 'hull' is the node's default (area parts with
+# CloudModelSettings.area_merge's default), 'hull_unmerged' the same without the flat merge
 VARIANTS = {
     'parts': CloudModelSettings(decomposition='parts', area_model='parts'),
     'hull': CloudModelSettings(decomposition='hull', area_model='parts'),
+    'hull_unmerged': CloudModelSettings(decomposition='hull', area_model='parts', area_merge=False),
     'cubes': CloudModelSettings(decomposition='parts', area_model='cubes'),
     'hull_cubes': CloudModelSettings(decomposition='hull', area_model='cubes'),
 }
@@ -139,7 +141,8 @@ def main(argv=None):
     parser.add_argument('--quick', action='store_true', help='4 pairs, 20 placements each')
     parser.add_argument('--variants', nargs='+', default=['hull', 'parts'], choices=list(VARIANTS),
                         help='cloud-model variants (object / area): parts = parts / parts, hull = hull / parts '
-                             '(the default), cubes = parts / cubes, hull_cubes = hull / cubes')
+                             '(the default), hull_unmerged = hull / parts without merging flat neighbouring '
+                             'parts (area_merge false), cubes = parts / cubes, hull_cubes = hull / cubes')
     parser.add_argument('--requests', type=int, default=10,
                         help='time this many requests with check_stability (Table 7.3 tasks; 0: none)')
     parser.add_argument('--model', default=shipped_model_path(),
