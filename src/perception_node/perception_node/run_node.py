@@ -3,7 +3,7 @@
 Each package's console script (``ros2 run <package> <node>``) calls :func:`run_node` with
 its node class.  Parameters the node refuses at start-up (a value out of range, of the
 wrong type, a model file that is none) end the process with one line on the node's
-logger -- ``[FATAL] [placing_node]: cannot start: top_k: expected int >= 1, got 0`` --
+logger -- ``[FATAL] [placing_node]: cannot start: top_k: expected >= 1, got 0`` --
 and exit code 2, instead of a Python traceback; the traceback is logged at debug level
 (``--ros-args --log-level <node>:=debug``).  What counts as a refusal is ``STARTUP_REFUSALS``:
 ``ValueError`` and ``TypeError`` (which the nodes' parameter checks raise) and rclpy's

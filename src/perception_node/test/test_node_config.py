@@ -156,8 +156,8 @@ def test_a_cloud_is_described_from_the_pose_of_its_own_stamp():
     # segmented after the new pose had arrived, got the new viewpoint
     import numpy as np
     import rclpy
-    from builtin_interfaces.msg import Time
     from geometry_msgs.msg import PoseStamped
+    from rclpy.time import Time as RosTime
     from std_msgs.msg import Header
 
     rclpy.init()
@@ -165,11 +165,13 @@ def test_a_cloud_is_described_from_the_pose_of_its_own_stamp():
         perception = node.PerceptionNode()
         try:
             for sec, x in ((10, 0.5), (11, 2.0)):
-                pose = PoseStamped(header=Header(frame_id='world', stamp=Time(sec=sec)))
+                pose = PoseStamped(header=Header(frame_id='world',
+                                                 stamp=RosTime(seconds=sec).to_msg()))
                 pose.pose.position.x, pose.pose.position.z = x, 1.5
                 perception._on_pose(pose)
             def at(sec, frame='world'):
-                return perception._viewpoint(Header(frame_id=frame, stamp=Time(sec=sec))).tolist()
+                stamp = RosTime(seconds=sec).to_msg()
+                return perception._viewpoint(Header(frame_id=frame, stamp=stamp)).tolist()
             assert at(10) == [0.5, 0.0, 1.5]
             assert at(11) == [2.0, 0.0, 1.5]
             assert at(0) == [2.0, 0.0, 1.5]          # no stamp: the latest
