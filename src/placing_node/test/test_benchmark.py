@@ -32,10 +32,13 @@ def test_large_table_prints_its_ratios_and_refuses_no_repeats():
     run = [sys.executable, '-m', 'placing_node.evaluation.benchmark', '--large-table']
     refused = subprocess.run(run + ['--repeats', '0'], capture_output=True, text=True, timeout=120)
     assert refused.returncode == 2 and refused.stderr.strip().endswith('--repeats: expected >= 1, got 0')
+    refused = subprocess.run(run[:-1] + ['--no-area-merge'], capture_output=True, text=True, timeout=120)
+    assert refused.returncode == 2 and '--no-area-merge: only with --large-table' in refused.stderr
     proc = subprocess.run(run + ['--quick'], capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr
     lines = proc.stdout.splitlines()
-    assert lines[0].startswith('1 m x 1 m table: 39601 points, 33489 voxels of 5 mm (at most 40000 accepted)')
+    assert lines[0].startswith('1 m x 1 m table: 39601 points, 33489 voxels of 5 mm (at most 40000 accepted), '
+                               '1 convex parts (area_merge true)')
     header = next(line for line in lines if line.startswith('| object |'))
     assert 'rank / 0.5 s target' in header and 'per simulation / 0.1 s target' in header
     rows = [line.split('|')[1:-1] for line in lines if line.startswith(('| box |', '| plate |'))]

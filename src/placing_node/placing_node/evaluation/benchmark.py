@@ -18,7 +18,7 @@ shipped model (neither ``box|table`` nor ``plate|table`` is one of its tasks, so
 vote of all tasks ranks, as in the node).
 
     python -m placing_node.evaluation.benchmark --seed 0 --quick
-    python -m placing_node.evaluation.benchmark --seed 0 --large-table
+    python -m placing_node.evaluation.benchmark --seed 0 --large-table [--no-area-merge]
 """
 
 import argparse
@@ -28,7 +28,7 @@ import numpy as np
 
 from placing_node import catalog
 from placing_node.candidates import sample_candidates
-from placing_node.cloud_models import CloudStabilityChecker, first_stable
+from placing_node.cloud_models import CloudModelSettings, CloudStabilityChecker, area_model_from_cloud, first_stable
 from placing_node.dataset import perceive
 from placing_node.features import placement_features
 from placing_node.labeller import LabelSettings, StabilityLabeller
@@ -94,16 +94,24 @@ def time_request(object_points, area_points, model, seed, top_k=5, max_checks=30
             'simulated': screened.checked, 'stayed': len(screened.passed)}
 
 
-def large_table_benchmark(seed, repeats, model_path=None):
+def large_table_benchmark(seed, repeats, model_path=None, area_merge=True):
     """Print the times of :func:`time_request` on :func:`large_table` for a box and a plate
-    (the best of ``repeats``; each repeat does the same seeded work) and their ratios to the targets."""
+    (the best of ``repeats``; each repeat does the same seeded work) and their ratios to the targets.
+
+    ``area_merge`` false times the area model without its flat merge
+    (``CloudModelSettings.area_merge``); everything else is the node's default.
+    """
     rng = np.random.default_rng(seed)
     table = large_table()
     saved = PlacementModel.load(model_path or shipped_model_path())
-    settings = RankSettings(reject_colliding=True)  # the node's defaults: 300 candidates, hull / parts models
+    # the node's defaults: 300 candidates, hull / parts models
+    settings = RankSettings(reject_colliding=True,
+                            collision_models=CloudModelSettings(area_merge=area_merge))
     voxels = len(voxel_downsample(table, settings.collision_models.area_voxel))
+    parts = len(area_model_from_cloud(table, settings.collision_models).parts)
     print(f'1 m x 1 m table: {len(table)} points, {voxels} voxels of 5 mm (at most '
-          f'{settings.collision_models.max_area_voxels} accepted); top_k 5, at most 30 simulated, '
+          f'{settings.collision_models.max_area_voxels} accepted), {parts} convex parts '
+          f"(area_merge {'true' if area_merge else 'false'}); top_k 5, at most 30 simulated, "
           f'{settings.n_candidates} candidates, colliding ones dropped; best of {repeats}')
     print('\n| object | points | build (s) | rank (s) | rank / 0.5 s target | check (s) | simulated | '
           'check per simulation (s) | per simulation / 0.1 s target | stayed |')
@@ -127,11 +135,16 @@ def main(argv=None):
     parser.add_argument('--large-table', action='store_true',
                         help='only: one request with check_stability on a 1 m x 1 m table of 39,601 points, '
                              'a box and a plate (what docs/results/placing.md reports under "The node")')
+    parser.add_argument('--no-area-merge', action='store_true',
+                        help='with --large-table: the area model without merging flat neighbouring parts '
+                             '(CloudModelSettings.area_merge false; 169 slabs instead of 1)')
     args = parser.parse_args(argv)
     if args.repeats < 1:
         parser.error(f'--repeats: expected >= 1, got {args.repeats}')
+    if args.no_area_merge and not args.large_table:
+        parser.error('--no-area-merge: only with --large-table (the other checks use the true models)')
     if args.large_table:
-        large_table_benchmark(args.seed, 1 if args.quick else args.repeats)
+        large_table_benchmark(args.seed, 1 if args.quick else args.repeats, area_merge=not args.no_area_merge)
         return
     rng = np.random.default_rng(args.seed)
     pairs = [catalog.PAIRS[i] for i in (0, 1, 17, 23)] if args.quick else list(catalog.PAIRS)
