@@ -81,7 +81,7 @@ class CloudModelSettings:
     area_model : str, the area: ``'parts'`` (:func:`octree_parts`, the default) or ``'cubes'`` (one per voxel)
     area_cell, area_min_cell, area_flatness, area_margin : float, metres, the area's :func:`octree_parts`
     area_merge : bool, merge whole flat neighbouring cells of the area's parts into larger flat parts
-        (:mod:`placing_node.flat_merge`, its tests on a lattice of half ``area_voxel``).  Default
+        (:mod:`placing_node.flat_merge`, its tests on the ``area_voxel`` lattice).  Default
         true: on the development seed (seed 1, 27 pairs x 100 placements) it left the 27 perceived
         areas' models as they were (same agreement, 0.888), and it makes a smooth 1 m table one
         slab instead of 169, which is what a check on it costs (docs/results/placing.md)
@@ -420,7 +420,7 @@ def area_model_from_cloud(points, settings=CloudModelSettings(), name='cloud_are
     if settings.area_model == 'parts':
         parts = octree_parts(centres, settings.area_cell, settings.area_min_cell, settings.area_flatness,
                              settings.area_margin, settings.min_part_points, settings.min_thickness,
-                             merge_resolution=settings.area_voxel / 2 if settings.area_merge else None,
+                             merge_resolution=settings.area_voxel if settings.area_merge else None,
                              merge_rise=settings.area_merge_rise)
         if not parts:
             raise PlacingInputError('area_points: too sparse for a collision model (no cell holds '

@@ -121,30 +121,21 @@ def departs_from_parts(children, axes, resolution, max_gap, max_rise):
     Returns
     -------
     bool, True if the union's hull departs by more than ``max_gap`` or ``max_rise`` (or spans no
-    area in the plane)
+    volume)
     """
     local = [v @ axes.T for v in children]
     union = np.concatenate(local)
     hull = _hull(union)
-    hull_2d = _hull(union[:, :2])
-    if hull is None or hull_2d is None:
+    if hull is None:
         return True
     lo = union[:, :2].min(axis=0)
     shape = np.floor((union[:, :2].max(axis=0) - lo) / resolution).astype(int) + 1
     grid = [lo[d] + resolution * np.arange(shape[d]) for d in (0, 1)]
     eps = 1e-9
 
-    def inside(eq, i0, i1, j0, j1):
-        """Lattice points [i0:i1, j0:j1] inside the 2-D hull of facets ``eq``, (i1 - i0, j1 - j0) bool."""
-        x, y = grid[0][i0:i1, None], grid[1][None, j0:j1]
-        mask = np.ones((i1 - i0, j1 - j0), dtype=bool)
-        for a, b, c in eq:
-            mask &= a * x + b * y + c <= eps
-        return mask
-
     def heights(eq, i0, i1, j0, j1):
         """Top and bottom (metres along the normal) of the 3-D hull of facets ``eq`` over the
-        lattice points [i0:i1, j0:j1], two (i1 - i0, j1 - j0) arrays (meaningful inside it)."""
+        lattice points [i0:i1, j0:j1], two (i1 - i0, j1 - j0) arrays; top < bottom off the hull."""
         x, y = grid[0][i0:i1, None], grid[1][None, j0:j1]
         top, bottom = np.full((i1 - i0, j1 - j0), np.inf), np.full((i1 - i0, j1 - j0), -np.inf)
         for a, b, c, d in eq:  # a x + b y + c w + d <= 0 inside
@@ -152,27 +143,28 @@ def departs_from_parts(children, axes, resolution, max_gap, max_rise):
                 top = np.minimum(top, -(a * x + b * y + d) / c)
             elif c < -eps:
                 bottom = np.maximum(bottom, -(a * x + b * y + d) / c)
+            else:  # a side parallel to the normal bounds the hull's shadow in the plane
+                top = np.where(a * x + b * y + d > eps, -np.inf, top)
         return top, bottom
 
-    in_union = inside(hull_2d, 0, shape[0], 0, shape[1])
+    u_top, u_bottom = heights(hull, 0, shape[0], 0, shape[1])
     covered = np.zeros(shape, dtype=bool)
     top, bottom = np.full(shape, -np.inf), np.full(shape, np.inf)
     for p in local:
-        eq_2d, eq = _hull(p[:, :2]), _hull(p)
-        if eq_2d is None or eq is None:  # a part seen edge-on covers no area; the gap test judges its strip
+        eq = _hull(p)
+        if eq is None:  # a part of no volume covers no area; the gap test judges its strip
             continue
         i0, j0 = np.maximum(np.floor((p[:, :2].min(axis=0) - lo) / resolution).astype(int), 0)
         i1, j1 = np.minimum(np.ceil((p[:, :2].max(axis=0) - lo) / resolution).astype(int) + 1, shape)
-        mask = inside(eq_2d, i0, i1, j0, j1)
         p_top, p_bottom = heights(eq, i0, i1, j0, j1)
+        mask = p_top >= p_bottom
         covered[i0:i1, j0:j1] |= mask
         top[i0:i1, j0:j1] = np.where(mask, np.maximum(top[i0:i1, j0:j1], p_top), top[i0:i1, j0:j1])
         bottom[i0:i1, j0:j1] = np.where(mask, np.minimum(bottom[i0:i1, j0:j1], p_bottom), bottom[i0:i1, j0:j1])
-    gaps = in_union & ~covered
+    gaps = (u_top >= u_bottom) & ~covered
     if gaps.any() and distance_transform_edt(gaps, sampling=resolution).max() > max_gap:
         return True
-    u_top, u_bottom = heights(hull, 0, shape[0], 0, shape[1])
-    return bool(np.any(covered & ((u_top - top > max_rise) | (bottom - u_bottom > max_rise))))
+    return bool(np.any((u_top[covered] - top[covered] > max_rise) | (bottom[covered] - u_bottom[covered] > max_rise)))
 
 
 def merge_flat_cells(points, cells, blocked, flatness, max_gap, max_rise, resolution):
@@ -189,7 +181,7 @@ def merge_flat_cells(points, cells, blocked, flatness, max_gap, max_rise, resolu
         octants: no block that holds one is merged
     flatness : float, metres, largest thickness of a merged union of own points
     max_gap, max_rise : float, metres, see :func:`departs_from_parts`
-    resolution : float, metres, lattice spacing of the gap test (> 0)
+    resolution : float, metres, lattice spacing of :func:`departs_from_parts` (> 0)
 
     Returns
     -------
@@ -228,7 +220,8 @@ def merge_flat_cells(points, cells, blocked, flatness, max_gap, max_rise, resolu
 
 
 def _merge(points, group, flatness, max_gap, max_rise, resolution):
-    """The union unit of ``group`` (units of :func:`merge_flat_cells`), or None if it is not flat or fills a gap."""
+    """The union unit of ``group`` (units of :func:`merge_flat_cells`), or None if it is not flat or its
+    hull departs from the group's parts."""
     own = np.concatenate([u[1] for u in group])
     thickness, axes = _thin_axis(points[own])
     children = [u[2] for u in group]

@@ -112,7 +112,7 @@ def test_departs_from_parts_tells_touching_flat_parts_from_separated_or_uneven_o
     frame = np.eye(3)  # the plane z = const, its normal +z
 
     def departs(children, max_rise=0.001):
-        return departs_from_parts(children, frame, 0.0025, 0.006, max_rise)
+        return departs_from_parts(children, frame, 0.005, 0.006, max_rise)
 
     assert not departs([slab(0.0, 0.1), slab(0.095, 0.2)])  # overlapping
     assert not departs([slab(0.0, 0.1), slab(0.11, 0.2)])  # 1 cm apart: as the margins bridge
@@ -131,18 +131,18 @@ def test_merge_flat_cells_refuses_bad_settings_and_keeps_blocked_blocks():
         own = np.flatnonzero((points[:, 0] >= 0.08 * i) & (points[:, 0] < 0.08 * (i + 1)))
         p = points[own]
         cells.append(FlatCell((i, 0, 0), own, np.concatenate([p + (0, 0, 0.002), p - (0, 0, 0.002)])))
-    merged = merge_flat_cells(points, cells, (), 0.012, 0.006, 0.001, 0.0025)
+    merged = merge_flat_cells(points, cells, (), 0.012, 0.006, 0.001, 0.005)
     assert [g.keys for g in merged] == [((0, 0, 0), (1, 0, 0))]
     np.testing.assert_allclose(merged[0].vertices.min(axis=0), (0.0, 0.0, -0.002), atol=1e-12)
     np.testing.assert_allclose(merged[0].vertices.max(axis=0), (0.155, 0.075, 0.002), atol=1e-12)
-    kept = merge_flat_cells(points, cells, [(1, 1, 0)], 0.012, 0.006, 0.001, 0.0025)  # a split cell in the block
+    kept = merge_flat_cells(points, cells, [(1, 1, 0)], 0.012, 0.006, 0.001, 0.005)  # a split cell in the block
     assert [g.keys for g in kept] == [((0, 0, 0),), ((1, 0, 0),)]
     with pytest.raises(ValueError, match='resolution'):
         merge_flat_cells(points, cells, (), 0.012, 0.006, 0.001, 0.0)
     with pytest.raises(ValueError, match='max_rise'):
-        merge_flat_cells(points, cells, (), 0.012, 0.006, -0.001, 0.0025)
+        merge_flat_cells(points, cells, (), 0.012, 0.006, -0.001, 0.005)
     with pytest.raises(ValueError, match='distinct keys'):
-        merge_flat_cells(points, cells + cells[:1], (), 0.012, 0.006, 0.001, 0.0025)
+        merge_flat_cells(points, cells + cells[:1], (), 0.012, 0.006, 0.001, 0.005)
 
 
 DROP = 0.0075  # the lowest point 7.5 mm above the table points: 5.5 mm above the model's top
