@@ -8,7 +8,8 @@ Subscribes
     measured around it).  Each cloud takes the pose of its own stamp
     (:mod:`perception_node.pose_history`: the nearest of the last 64 poses of
     the cloud's frame, waiting up to 0.2 s for one within 20 ms; a cloud
-    with a zero stamp takes the latest), so a moving camera's frames are not
+    with a zero stamp takes the latest, and so does every cloud while the
+    latest pose is stamped zero), so a moving camera's frames are not
     described from a newer viewpoint; ``sensor_position`` stands in until a
     pose of the cloud's frame arrives.
 Publishes

@@ -10,6 +10,9 @@ camera's transform at the cloud's stamp (there is no tf here; :class:`PoseHistor
 lookup for the one camera frame):
 
 * a cloud with a zero stamp (made by hand for ``segment_cloud``) takes the latest pose;
+* a pose with a zero stamp (a fixed camera's pose published by hand: ``ros2 topic pub``
+  stamps 0) holds for every cloud until a newer pose arrives, as tf2's static transforms
+  hold at every time: no wait, no warning;
 * otherwise the pose whose stamp is nearest to the cloud's, waiting up to ``wait_s`` while
   no pose is within ``tolerance_s`` and none newer than the cloud has arrived (its pose is
   still on its way);
@@ -78,7 +81,8 @@ class PoseHistory:
         Parameters
         ----------
         frame_id : str, the cloud's frame
-        stamp_ns : int, nanoseconds, the cloud's stamp (0: none, take the latest pose)
+        stamp_ns : int, nanoseconds, the cloud's stamp (0: none, take the latest pose; the
+            latest pose is also taken when its own stamp is 0)
         tolerance_s : float, seconds, a pose this close to the stamp is the cloud's own
         wait_s : float, seconds, longest wait for the cloud's own pose
 
@@ -94,11 +98,14 @@ class PoseHistory:
                 poses = [p for p in self._poses if p[0] == frame_id]
                 if not poses:
                     return None
-                if stamp_ns == 0:
+                if stamp_ns == 0 or poses[-1][1] == 0:
+                    # a pose stamped 0 was never "arriving": every cloud waited wait_s
+                    # for a newer one and was told it was 1.8e9 s off
                     return PoseMatch(poses[-1][2], 0.0)
-                nearest = min(poses, key=lambda p: abs(p[1] - stamp_ns))
+                stamped = [p for p in poses if p[1] != 0]
+                nearest = min(stamped, key=lambda p: abs(p[1] - stamp_ns))
                 own = abs(nearest[1] - stamp_ns) <= tolerance_ns
-                arrived = max(p[1] for p in poses) >= stamp_ns
+                arrived = max(p[1] for p in stamped) >= stamp_ns
                 left = deadline - time.monotonic()
                 if own or arrived or left <= 0:
                     return PoseMatch(nearest[2], (nearest[1] - stamp_ns) * 1e-9)

@@ -69,3 +69,18 @@ def test_only_the_last_poses_are_kept():
     with pytest.raises(ValueError, match='length'):
         PoseHistory(length=0)
     assert np.isfinite(history.lookup('world', 0).position).all()
+
+
+def test_a_pose_stamped_zero_holds_for_every_cloud_without_a_wait():
+    # a fixed camera's pose published by hand (ros2 topic pub stamps 0): every cloud waited
+    # the whole wait_s for a newer pose, and was told the pose was 1.8e9 s off its stamp
+    history = _history(1.0)
+    history.add('world', 0, [5.0, 0.0, 1.6])
+    started = time.monotonic()
+    match = history.lookup('world', 1_800_000_000 * S, wait_s=5.0)
+    assert time.monotonic() - started < 1.0
+    assert match.position[0] == 5.0 and match.offset_s == 0.0
+    # a newer stamped pose supersedes it, and the stamp-0 one is no candidate of the nearest
+    history.add('world', 3 * S, [3.0, 0.0, 1.6])
+    match = history.lookup('world', int(0.1 * S), wait_s=0.0)
+    assert match.position[0] == 1.0 and match.offset_s == pytest.approx(0.9)
