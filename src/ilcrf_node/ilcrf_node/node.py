@@ -29,10 +29,12 @@ service cannot be cancelled: cancel a goal instead); so is a goal whose client
 vanished without cancelling it.
 
 At a stop (SIGINT, SIGTERM) the arrangement that is sampling finishes and is
-answered; the goals and requests waiting for the sampler are answered at once
-with ``success=False`` (goals aborted) and a message saying the node stopped,
-instead of being computed one after another (which outlasted the launch
-runner's grace period and was killed, their answers lost).
+answered; the goals and the request waiting for the sampler are answered at
+once with ``success=False`` (goals aborted) and a message saying the node
+stopped, instead of being computed one after another (which outlasted the
+launch runner's grace period and was killed, their answers lost).  The
+service's group runs one request at a time: the requests queued behind the
+one waiting are not taken from the wait set after the stop, and get no answer.
 
 Topics
 ------
