@@ -7,8 +7,10 @@ from pathlib import Path
 
 import perception_node
 
-# Modules that are allowed to use ROS: the node, its main and the message conversions.
-ROS_MODULES = {'node', 'run_node', 'service_qos', 'pointcloud2', 'segment_conversion', 'marker_conversion'}
+# Modules that are allowed to use ROS: the node, its main, the services' QoS, the parameter
+# declarations and the message conversions.
+ROS_MODULES = {'node', 'run_node', 'service_qos', 'parameter_conversion', 'pointcloud2',
+               'segment_conversion', 'marker_conversion'}
 
 
 def test_algorithm_modules_import_with_rclpy_blocked():
