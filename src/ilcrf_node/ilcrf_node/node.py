@@ -273,8 +273,9 @@ class IlcrfNode(Node):
         self._stopping.set()
         with self._goals_lock:
             accepted = self._active_goals
-        self.get_logger().info(f'stopping: the running arrangement finishes, the waiting ones '
-                               f'are refused ({accepted} goal(s) accepted)')
+        if accepted:   # an idle node stops without a word, as the others do
+            self.get_logger().info(f'stopping: the running arrangement finishes, the waiting '
+                                   f'ones are refused ({accepted} goal(s) accepted)')
 
     @contextlib.contextmanager
     def _sampler(self, goal_handle=None):
