@@ -38,7 +38,6 @@ from rcl_interfaces.msg import SetParametersResult
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data
-from rclpy.time import Time
 from scene_interfaces.msg import SegmentArray
 from scene_interfaces.srv import SegmentCloud
 from sensor_msgs.msg import PointCloud2
@@ -158,6 +157,17 @@ class PerceptionConfig:
     perception: PerceptionParams
 
 
+def _stamp_ns(stamp) -> int:
+    """A ``builtin_interfaces/Time`` as integer nanoseconds, whatever its values.
+
+    Not ``rclpy.time.Time.from_msg``: it raises ``ValueError('Seconds value must not be
+    negative')`` for a stamp before 1970 (``sec`` is an int32), which refused such a cloud
+    with that bare sentence and logged such a pose as an unexpected error; the stamp only
+    orders poses and clouds here, so any value does.
+    """
+    return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
+
+
 def _config_from(values: dict) -> PerceptionConfig:
     if values['method'] not in METHODS:
         raise ValueError(f"method: expected one of {sorted(METHODS)}, got {values['method']!r}")
@@ -242,7 +252,7 @@ class PerceptionNode(Node):
                 f'within {MAX_COORDINATE_M:.0f} m); keeping the last good one',
                 throttle_duration_sec=5.0)
             return
-        self._poses.add(msg.header.frame_id, Time.from_msg(msg.header.stamp).nanoseconds,
+        self._poses.add(msg.header.frame_id, _stamp_ns(msg.header.stamp),
                         position)
 
     def _on_cloud(self, msg: PointCloud2):
@@ -282,7 +292,7 @@ class PerceptionNode(Node):
 
     def _viewpoint(self, header) -> np.ndarray:
         """The camera position of the cloud of ``header``: its pose, else ``sensor_position``."""
-        match = self._poses.lookup(header.frame_id, Time.from_msg(header.stamp).nanoseconds,
+        match = self._poses.lookup(header.frame_id, _stamp_ns(header.stamp),
                                    POSE_TOLERANCE_S, POSE_WAIT_S)
         if match is None:
             return np.asarray(self.config.sensor_position, dtype=np.float64)

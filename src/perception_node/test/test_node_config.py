@@ -180,3 +180,30 @@ def test_a_cloud_is_described_from_the_pose_of_its_own_stamp():
             perception.destroy_node()
     finally:
         rclpy.try_shutdown()
+
+
+def test_a_stamp_before_1970_is_an_ordinary_stamp():
+    # rclpy.time.Time.from_msg refused sec < 0 (an int32): segment_cloud answered a bare
+    # 'Seconds value must not be negative' and such a pose was logged as an unexpected error
+    import rclpy
+    from geometry_msgs.msg import PoseStamped
+    from std_msgs.msg import Header
+
+    def header(sec, nanosec=0):
+        out = Header(frame_id='world')
+        out.stamp.sec, out.stamp.nanosec = sec, nanosec
+        return out
+
+    rclpy.init()
+    try:
+        perception = node.PerceptionNode()
+        try:
+            pose = PoseStamped(header=header(-5))
+            pose.pose.position.x, pose.pose.position.z = 0.5, 1.5
+            perception._on_pose(pose)
+            assert perception._viewpoint(header(-5)).tolist() == [0.5, 0.0, 1.5]
+            assert node._stamp_ns(header(-1, 500_000_000).stamp) == -500_000_000
+        finally:
+            perception.destroy_node()
+    finally:
+        rclpy.try_shutdown()
