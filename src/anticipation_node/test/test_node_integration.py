@@ -69,13 +69,21 @@ def node_process(tmp_path_factory):
     _stop(proc, log)
 
 
-def _first_answer(client, executor, request, timeout=60.0):
-    """The first answer that is not 'model still loading' (the model loads on a worker thread)."""
+def _first_answer(client, executor, request, timeout=60.0, resend_s=10.0):
+    """The first answer that is not 'model still loading' (the model loads on a worker thread).
+
+    A request sent right after discovery is sent again when no answer came within
+    ``resend_s``: its reply can be lost to the discovery race (the server not yet matched to
+    the client's reply reader), which failed this test once in a fresh-clone CI under load.
+    """
     from anticipation_node.client_node import spin_until
     deadline = time.monotonic() + timeout
     while True:
         fut = client.call_async(request)
-        assert spin_until(fut.done, executor, 30.0), 'anticipate did not answer'
+        if not spin_until(fut.done, executor, resend_s):
+            client.remove_pending_request(fut)
+            assert time.monotonic() < deadline, f'anticipate did not answer within {timeout} s'
+            continue
         res = fut.result()
         if res.success or 'loading' not in res.message or time.monotonic() > deadline:
             return res
