@@ -147,9 +147,8 @@ def test_a_non_utf8_launch_file_is_answered(tmp_path, capsys):
     assert "can't decode" in capsys.readouterr().err
 
 
-@pytest.mark.parametrize('tool, argv', [('launch_runner.py', []), ('bag.py', ['info'])])
-def test_tools_keep_discovery_on_loopback_whatever_the_shell_says(tmp_path, tool, argv):
-    # Both only set it when unset: SUBNET from the shell reached every node.
+def _tool_discovery_range(tmp_path, tool, argv, **environ):
+    """ROS_AUTOMATIC_DISCOVERY_RANGE as ``tool`` leaves it, run with ``environ`` added."""
     argv = [tool, *argv, str(tmp_path / 'none')]
     probe = ('import os, runpy, sys\n'
              f'sys.argv = {argv!r}\n'
@@ -159,10 +158,40 @@ def test_tools_keep_discovery_on_loopback_whatever_the_shell_says(tmp_path, tool
              'except SystemExit:\n'
              '    pass\n'
              'print(os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"])\n')
-    env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='SUBNET')
-    result = subprocess.run([sys.executable, '-c', probe], env=env, capture_output=True,
-                            text=True, timeout=60)
-    assert result.stdout.split()[-1:] == ['LOCALHOST'], result.stdout + result.stderr
+    result = subprocess.run([sys.executable, '-c', probe], env=dict(os.environ, **environ),
+                            capture_output=True, text=True, timeout=60)
+    return result.stdout.split()[-1:], result.stdout + result.stderr
+
+
+TOOLS = [('launch_runner.py', []), ('bag.py', ['info'])]
+NETWORK_PROFILE = str(RUNNER.parents[1] / 'config' / 'fastdds_network.xml')
+LOOPBACK_PROFILE = str(RUNNER.parents[1] / 'config' / 'fastdds_loopback.xml')
+
+
+@pytest.mark.parametrize('tool, argv', TOOLS)
+@pytest.mark.parametrize('profile', ['', LOOPBACK_PROFILE])
+def test_tools_keep_discovery_on_loopback_whatever_the_shell_says(tmp_path, tool, argv, profile):
+    # Both only set it when unset: SUBNET from the shell reached every node.
+    seen, output = _tool_discovery_range(tmp_path, tool, argv,
+                                         ROS_AUTOMATIC_DISCOVERY_RANGE='SUBNET',
+                                         FASTRTPS_DEFAULT_PROFILES_FILE=profile)
+    assert seen == ['LOCALHOST'], output
+
+
+@pytest.mark.parametrize('tool, argv', TOOLS)
+def test_tools_follow_the_network_opt_in_of_env_sh(tmp_path, tool, argv):
+    # after HH_NETWORK=subnet source ros2_ws/env.sh both forced LOCALHOST: a graph started
+    # with the runner was unreachable from the second machine (measured between two network
+    # namespaces: nothing seen in 20 s)
+    seen, output = _tool_discovery_range(tmp_path, tool, argv,
+                                         ROS_AUTOMATIC_DISCOVERY_RANGE='SUBNET',
+                                         FASTRTPS_DEFAULT_PROFILES_FILE=NETWORK_PROFILE)
+    assert seen == ['SUBNET'], output
+    # the network profile alone, with another range, is no opt-in
+    seen, output = _tool_discovery_range(tmp_path, tool, argv,
+                                         ROS_AUTOMATIC_DISCOVERY_RANGE='SYSTEM_DEFAULT',
+                                         FASTRTPS_DEFAULT_PROFILES_FILE=NETWORK_PROFILE)
+    assert seen == ['LOCALHOST'], output
 
 
 @pytest.mark.parametrize('value', ['nan', '-1', '0'])

@@ -232,6 +232,24 @@ def test_the_opt_in_reaches_the_other_host(make_hosts):
 
 
 @pytest.mark.integration
+def test_a_graph_of_the_launch_runner_under_the_opt_in_reaches_the_other_host(make_hosts):
+    # the runner set ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST whatever the shell said, the
+    # opt-in included: the client in B saw nothing of it for 20 s
+    hosts = make_hosts()
+    runner = hosts.start('A', 'subnet', sys.executable,
+                         str(WORKSPACE / 'tools' / 'launch_runner.py'),
+                         str(WORKSPACE / 'launch' / 'perception.launch.yaml'), name='runner')
+    deadline = time.monotonic() + 90
+    while 'publishing camera/depth/points' not in runner.log_path.read_text(errors='replace'):
+        assert runner.poll() is None and time.monotonic() < deadline, \
+            runner.log_path.read_text(errors='replace')
+        time.sleep(0.2)
+    report = _client(hosts, 'B', 'subnet', 'contact', seconds=30)
+    assert {'sim_bridge', 'perception_node'} <= set(report['nodes']), report
+    assert report['cloud'] == FULL_CLOUD and report['answer']['success'], report
+
+
+@pytest.mark.integration
 def test_the_default_stays_on_its_host(make_hosts):
     hosts = make_hosts()
     # each side even names the other as a static peer: the loopback profile keeps UDP on

@@ -29,7 +29,9 @@ from itertools import count
 from pathlib import Path
 from typing import NamedTuple
 
-os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'  # whatever the shell had
+from discovery import keep_discovery_local
+
+keep_discovery_local()  # LOCALHOST whatever the shell had, unless env.sh's HH_NETWORK opt-in
 
 from rosbags.interfaces import (Qos, QosDurability, QosHistory, QosLiveliness,  # noqa: E402
                                 QosReliability, QosTime)

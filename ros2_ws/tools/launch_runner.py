@@ -66,6 +66,7 @@ from pathlib import Path
 
 import yaml
 from arguments import seconds
+from discovery import keep_discovery_local
 
 
 class LaunchError(RuntimeError):
@@ -633,7 +634,7 @@ def main(argv=None) -> int:
         overrides = parse_launch_arguments(opts.arguments)
     except ValueError as exc:
         parser.error(str(exc))
-    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'  # whatever the shell had
+    keep_discovery_local()  # LOCALHOST whatever the shell had, unless env.sh's HH_NETWORK opt-in
     try:
         specs = parse_launch(opts.launch_file, overrides)
     except (LaunchError, OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
