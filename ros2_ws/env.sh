@@ -8,7 +8,9 @@
 # which exports ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET and points
 # FASTRTPS_DEFAULT_PROFILES_FILE at config/fastdds_network.xml (UDP on every
 # interface, the same shared memory). ROS_STATIC_PEERS, if set, is left to the
-# rmw (addresses separated by ';': machines that multicast does not reach).
+# rmw (addresses separated by ';': machines that multicast does not reach);
+# without the opt-in it is unset (the rmw sends discovery to the peers whatever
+# the range).
 # Give the machines one ROS_DOMAIN_ID of their own. HH_NETWORK unset, empty or
 # 'loopback' keeps the default; any other value is refused (loopback kept,
 # status 1). Exporting ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET after sourcing is
@@ -47,6 +49,14 @@ if [ "$_hh_network" = subnet ]; then
 else
   # Discovery never leaves this machine (Fast DDS multicasts on every interface otherwise).
   export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
+  # The rmw sends unicast discovery to ROS_STATIC_PEERS whatever the range and the profile
+  # (measured between network namespaces: LOCALHOST with the loopback profile and one peer
+  # sent 256 RTPS packets out of the interface in 6 s); they belong to HH_NETWORK=subnet.
+  if [ -n "${ROS_STATIC_PEERS+set}" ]; then
+    echo "ros2_ws/env.sh: ROS_STATIC_PEERS='$ROS_STATIC_PEERS' unset: DDS stays on loopback" \
+         "(peers are for HH_NETWORK=subnet)" >&2
+    unset ROS_STATIC_PEERS
+  fi
 fi
 export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-40}"
 export RMW_IMPLEMENTATION="${RMW_IMPLEMENTATION:-rmw_fastrtps_cpp}"

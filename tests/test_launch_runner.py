@@ -147,8 +147,9 @@ def test_a_non_utf8_launch_file_is_answered(tmp_path, capsys):
     assert "can't decode" in capsys.readouterr().err
 
 
-def _tool_discovery_range(tmp_path, tool, argv, **environ):
-    """ROS_AUTOMATIC_DISCOVERY_RANGE as ``tool`` leaves it, run with ``environ`` added."""
+def _tool_discovery_range(tmp_path, tool, argv, peers=False, **environ):
+    """ROS_AUTOMATIC_DISCOVERY_RANGE as ``tool`` leaves it, run with ``environ`` added
+    (``peers``: ROS_STATIC_PEERS, or '-' if unset, before it)."""
     argv = [tool, *argv, str(tmp_path / 'none')]
     probe = ('import os, runpy, sys\n'
              f'sys.argv = {argv!r}\n'
@@ -157,10 +158,11 @@ def _tool_discovery_range(tmp_path, tool, argv, **environ):
              f'    runpy.run_path({str(RUNNER.parent / tool)!r}, run_name="__main__")\n'
              'except SystemExit:\n'
              '    pass\n'
+             'print(os.environ.get("ROS_STATIC_PEERS", "-"))\n'
              'print(os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"])\n')
     result = subprocess.run([sys.executable, '-c', probe], env=dict(os.environ, **environ),
                             capture_output=True, text=True, timeout=60)
-    return result.stdout.split()[-1:], result.stdout + result.stderr
+    return result.stdout.split()[-2 if peers else -1:], result.stdout + result.stderr
 
 
 TOOLS = [('launch_runner.py', []), ('bag.py', ['info'])]
@@ -371,3 +373,19 @@ def test_a_node_still_busy_after_the_sigint_grace_is_reported_killed(installed_w
     assert (f'[launch] busy exited with code {-signal.SIGTERM} (killed with SIGTERM: still '
             'running 1 s after the SIGINT; work in progress was lost)') in out, out
     assert '[launch] quick exited with code 0 (stopped)' in out, out
+
+
+@pytest.mark.parametrize('tool, argv', TOOLS)
+def test_tools_drop_static_peers_without_the_opt_in(tmp_path, tool, argv):
+    # the rmw sends unicast discovery to ROS_STATIC_PEERS whatever the range: a peer left in
+    # the shell sent RTPS packets out of the interface under LOCALHOST (measured between
+    # network namespaces); under the opt-in they are the user's, and kept
+    peers = {'ROS_STATIC_PEERS': '10.0.0.9;10.0.0.8'}
+    seen, output = _tool_discovery_range(
+        tmp_path, tool, argv, peers=True, ROS_AUTOMATIC_DISCOVERY_RANGE='SUBNET',
+        FASTRTPS_DEFAULT_PROFILES_FILE=LOOPBACK_PROFILE, **peers)
+    assert seen == ['-', 'LOCALHOST'], output
+    seen, output = _tool_discovery_range(
+        tmp_path, tool, argv, peers=True, ROS_AUTOMATIC_DISCOVERY_RANGE='SUBNET',
+        FASTRTPS_DEFAULT_PROFILES_FILE=NETWORK_PROFILE, **peers)
+    assert seen == ['10.0.0.9;10.0.0.8', 'SUBNET'], output

@@ -15,7 +15,7 @@ DDS needs no multicast route in a namespace: it sends discovery out of each inte
   full cloud (4.9 MB) over UDP and gets an answer from its ``set_camera_pose``.
 - With the default ``env.sh`` (even with ``ROS_STATIC_PEERS`` naming the other side), the
   same client in B sees no node, topic or service of A's sim_bridge, while the same client in
-  A, beside it, gets all of them.
+  A, beside it, gets all of them; and not one RTPS packet crosses the link.
 - Behind a router, multicast discovery does not reach A; ``ROS_STATIC_PEERS`` on B does.
 
 The client is this file run as a script (``python test_two_hosts.py --help``); it prints one
@@ -51,10 +51,11 @@ NOTHING_SEEN = {'nodes': [], 'camera_pose_publishers': 0, 'poses': 0, 'cloud': N
 DDS_VARIABLES = ('ROS_AUTOMATIC_DISCOVERY_RANGE', 'ROS_STATIC_PEERS',
                  'FASTRTPS_DEFAULT_PROFILES_FILE', 'HH_NETWORK')
 #: Runs a command in a namespace: the host's own /dev/shm, env.sh, then the command ("$@").
-#: $1: HH_NETWORK ('' for the default), $2: ROS_STATIC_PEERS ('' for none).
+#: $1: HH_NETWORK ('' for the default), $2: ROS_STATIC_PEERS ('' for none), exported before
+#: env.sh as a user's shell has it.
 IN_NAMESPACE = ('mount --bind "$HH_TWO_HOSTS_SHM" /dev/shm || exit 3; '
-                'HH_NETWORK="$1" source "$HH_TWO_HOSTS_ENV_SH" || exit 4; '
                 'if [ -n "$2" ]; then export ROS_STATIC_PEERS="$2"; fi; '
+                'HH_NETWORK="$1" source "$HH_TWO_HOSTS_ENV_SH" || exit 4; '
                 'shift 2; exec "$@"')
 
 
@@ -88,6 +89,7 @@ class Hosts:
         for path in self.shm.values():
             path.mkdir(parents=True)
         self.processes = []
+        self.interfaces = {host: [] for host in self.names}
         self._created = []
         try:
             for ns in self.names.values():
@@ -118,6 +120,7 @@ class Hosts:
         _ip('-n', self.names[host], 'link', 'add', names[0], 'type', 'veth',
             'peer', 'name', names[1], 'netns', self.names[peer])
         for (side, address), name in zip((end, other), names):
+            self.interfaces[side].append(name)
             _ip('-n', self.names[side], 'addr', 'add', subnet + address, 'dev', name)
             _ip('-n', self.names[side], 'link', 'set', name, 'up')
 
@@ -252,12 +255,23 @@ def test_a_graph_of_the_launch_runner_under_the_opt_in_reaches_the_other_host(ma
 @pytest.mark.integration
 def test_the_default_stays_on_its_host(make_hosts):
     hosts = make_hosts()
-    # each side even names the other as a static peer: the loopback profile keeps UDP on
-    # 127.0.0.1, so that does not get through either
+    # each side even names the other as a static peer before env.sh: the rmw sends unicast
+    # discovery to the peers whatever the range (256 RTPS packets in 6 s reached B), so
+    # env.sh unsets them without the opt-in
+    capture = hosts.start('B', '', sys.executable, str(Path(__file__).resolve()), 'capture',
+                          '--seconds', '40', '--interface', hosts.interfaces['B'][0],
+                          name='capture_B')
+    deadline = time.monotonic() + 60
+    while 'capturing on' not in capture.log_path.read_text(errors='replace'):
+        assert capture.poll() is None and time.monotonic() < deadline, \
+            capture.log_path.read_text(errors='replace')
+        time.sleep(0.2)
     node = _sim_bridge(hosts, '', static_peers=hosts.addresses['B'])
     beside = _start_client(hosts, 'A', '', 'contact', seconds=30)
     remote = _client(hosts, 'B', '', 'watch', seconds=8, static_peers=hosts.addresses['A'])
     local = _report(beside, seconds=30)
+    # not one RTPS packet on the link, either way
+    assert _report(capture, seconds=40) == {'rtps_packets': 0}, capture.log_path.read_text()
     # the node was there to be seen: the client beside it, in A, saw all of it ...
     assert 'sim_bridge' in local['nodes'] and local['poses'] >= 1, local
     assert local['cloud'] is not None and local['answer']['success'], local
@@ -314,6 +328,18 @@ def test_env_sh_opt_in_and_back():
         str(config / 'fastdds_network.xml'), again.stderr
     own = _shell(f'HH_NETWORK=subnet source {ENV_SH}; env', FASTRTPS_DEFAULT_PROFILES_FILE='/x.xml')
     assert _dds_variables(own.stdout)['FASTRTPS_DEFAULT_PROFILES_FILE'] == '/x.xml', own.stderr
+
+
+@pytest.mark.skipif(not (WORKSPACE / '.venv' / 'bin' / 'python').is_file(),
+                    reason='no ros2_ws/.venv: run bash ros2_ws/setup.sh')
+def test_env_sh_keeps_static_peers_only_under_the_opt_in():
+    peers = '10.0.0.9;10.0.0.8'
+    default = _shell(f'source {ENV_SH}; env', ROS_STATIC_PEERS=peers)
+    assert default.returncode == 0, default.stderr
+    assert 'ROS_STATIC_PEERS' not in _dds_variables(default.stdout), default.stdout
+    assert f"ROS_STATIC_PEERS='{peers}' unset: DDS stays on loopback" in default.stderr
+    subnet = _shell(f'HH_NETWORK=subnet source {ENV_SH}; env', ROS_STATIC_PEERS=peers)
+    assert _dds_variables(subnet.stdout)['ROS_STATIC_PEERS'] == peers, subnet.stderr
 
 
 @pytest.mark.skipif(not (WORKSPACE / '.venv' / 'bin' / 'python').is_file(),
@@ -394,5 +420,36 @@ def client_main(argv=None):
     print(json.dumps(report), flush=True)
 
 
+def capture_main(argv=None):
+    """Count the RTPS packets (UDP) on an interface, either way, and print one JSON report."""
+    import socket
+    import struct
+    parser = argparse.ArgumentParser(description=capture_main.__doc__)
+    parser.add_argument('mode', choices=['capture'])
+    parser.add_argument('--seconds', type=float, required=True)
+    parser.add_argument('--interface', required=True)
+    opts = parser.parse_args(argv)
+    eth_p_all = 0x0003
+    sock = socket.socket(socket.AF_PACKET, socket.SOCK_RAW, socket.htons(eth_p_all))
+    sock.bind((opts.interface, 0))
+    sock.settimeout(0.2)
+    print(f'capturing on {opts.interface}', flush=True)
+    rtps, deadline = 0, time.monotonic() + opts.seconds
+    while time.monotonic() < deadline:
+        try:
+            frame = sock.recv(65535)
+        except socket.timeout:
+            continue
+        # Ethernet, IPv4 (0x0800), UDP (17), then an RTPS header ('RTPS')
+        if len(frame) > 34 and struct.unpack('!H', frame[12:14])[0] == 0x0800 \
+                and frame[23] == 17:
+            udp = 14 + (frame[14] & 0x0F) * 4
+            rtps += frame[udp + 8:udp + 12] == b'RTPS'
+    print(json.dumps({'rtps_packets': rtps}), flush=True)
+
+
 if __name__ == '__main__':
-    client_main()
+    if sys.argv[1:2] == ['capture']:
+        capture_main()
+    else:
+        client_main()

@@ -24,8 +24,14 @@ def opted_in_to_network(environ=os.environ) -> bool:
 
 
 def keep_discovery_local(environ=os.environ) -> str:
-    """Set ``ROS_AUTOMATIC_DISCOVERY_RANGE`` in ``environ`` to ``LOCALHOST`` unless the shell
-    opted in to the network; the range kept."""
+    """Set ``ROS_AUTOMATIC_DISCOVERY_RANGE`` in ``environ`` to ``LOCALHOST`` and remove
+    ``ROS_STATIC_PEERS`` unless the shell opted in to the network; the range kept.
+
+    The peers go too: the rmw sends unicast discovery to them whatever the range and the
+    profile (measured between network namespaces: ``LOCALHOST``, the loopback profile and
+    one peer sent 256 RTPS packets out of the interface in 6 s).
+    """
     if not opted_in_to_network(environ):
         environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+        environ.pop('ROS_STATIC_PEERS', None)
     return environ['ROS_AUTOMATIC_DISCOVERY_RANGE']
