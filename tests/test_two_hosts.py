@@ -30,6 +30,7 @@ import shutil
 import signal
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -59,6 +60,17 @@ IN_NAMESPACE = ('mount --bind "$HH_TWO_HOSTS_SHM" /dev/shm || exit 3; '
                 'shift 2; exec "$@"')
 
 
+#: The namespaces of a run are ``hh_two_hosts_<host>_<pid of the run>``.
+NAMESPACE_PREFIX = 'hh_two_hosts_'
+#: Signals that end a run from outside (``timeout``, a CI job cancelled, a closed terminal):
+#: while namespaces exist they raise KeyboardInterrupt, so that they are still deleted.
+ENDING_SIGNALS = (signal.SIGTERM, signal.SIGHUP)
+
+
+def _interrupt(signum, frame):
+    raise KeyboardInterrupt(f'signal {signal.Signals(signum).name}: deleting the namespaces')
+
+
 def _ip(*args, check=True):
     result = subprocess.run(['ip', *args], capture_output=True, text=True, timeout=30)
     if check and result.returncode != 0:
@@ -74,13 +86,16 @@ class Hosts:
     A and B routed through it: multicast does not cross R, unicast does.
     ``start(host, network, *argv)`` runs ``argv`` in ``host``'s namespace after env.sh
     (``network``: HH_NETWORK, '' for the default); ``close()`` ends what was started and
-    deletes the namespaces (with the veth pairs in them).
+    deletes the namespaces (with the veth pairs in them). Until then SIGTERM and SIGHUP raise
+    KeyboardInterrupt (in the main thread), so that a ``finally`` calling ``close()`` runs
+    (they ended the run at once, leaving the namespaces and sim_bridge running in them);
+    close several in the reverse order of their making.
     """
 
     def __init__(self, log_dir: Path, routed: bool = False):
         tag = os.getpid()
         subnet = f'10.213.{tag % 250}'
-        self.names = {host: f'hh_two_hosts_{host.lower()}_{tag}'
+        self.names = {host: f'{NAMESPACE_PREFIX}{host.lower()}_{tag}'
                       for host in ('ARB' if routed else 'AB')}
         self.addresses = ({'A': f'{subnet}.1', 'B': f'{subnet}.66'} if routed else
                           {'A': f'{subnet}.1', 'B': f'{subnet}.2'})
@@ -91,6 +106,9 @@ class Hosts:
         self.processes = []
         self.interfaces = {host: [] for host in self.names}
         self._created = []
+        self._handlers = {}
+        if threading.current_thread() is threading.main_thread():
+            self._handlers = {sig: signal.signal(sig, _interrupt) for sig in ENDING_SIGNALS}
         try:
             for ns in self.names.values():
                 _ip('netns', 'add', ns)
@@ -141,6 +159,17 @@ class Hosts:
         return process
 
     def close(self):
+        # a second signal must not cut the deletion short: ignored until the end
+        for sig in self._handlers:
+            signal.signal(sig, signal.SIG_IGN)
+        try:
+            self._close()
+        finally:
+            for sig, handler in self._handlers.items():
+                signal.signal(sig, handler)
+            self._handlers = {}
+
+    def _close(self):
         for process in self.processes:
             if process.poll() is None:
                 os.killpg(process.pid, signal.SIGINT)
@@ -151,14 +180,36 @@ class Hosts:
                 os.killpg(process.pid, signal.SIGKILL)
                 process.wait(timeout=15)
         for ns in reversed(self._created):
-            # whatever still runs in a namespace of the test (only the test's processes can)
-            for pid in _ip('netns', 'pids', ns, check=False).stdout.split():
-                try:
-                    os.kill(int(pid), signal.SIGKILL)
-                except ProcessLookupError:
-                    pass
-            _ip('netns', 'del', ns, check=False)
+            _delete_namespace(ns)
         self._created.clear()
+
+
+def _namespaces():
+    """The names of the network namespaces there are now."""
+    return {line.split()[0] for line in _ip('netns', 'list').stdout.splitlines() if line.split()}
+
+
+def _delete_namespace(ns):
+    """Kill what runs in ``ns`` (only a run of this test can have started it) and delete it."""
+    for pid in _ip('netns', 'pids', ns, check=False).stdout.split():
+        try:
+            os.kill(int(pid), signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+    _ip('netns', 'del', ns, check=False)
+
+
+def _delete_stale_namespaces():
+    """Delete the namespaces of runs that are gone (a run killed with SIGKILL leaves them)."""
+    for line in _ip('netns', 'list', check=False).stdout.splitlines():
+        ns = line.split()[0] if line.split() else ''
+        run = ns.rsplit('_', 1)[-1]
+        if not ns.startswith(NAMESPACE_PREFIX) or not run.isdigit():
+            continue
+        try:
+            os.kill(int(run), 0)
+        except ProcessLookupError:
+            _delete_namespace(ns)
 
 
 @pytest.fixture
@@ -170,6 +221,7 @@ def make_hosts(installed_workspace, tmp_path):
         pytest.skip('no ip command (iproute2): cannot make network namespaces')
     if not SIM_BRIDGE.is_file():
         pytest.skip(f'{SIM_BRIDGE} is missing: run bash ros2_ws/setup.sh')
+    _delete_stale_namespaces()
     made = []
 
     def make(routed=False):
@@ -182,9 +234,9 @@ def make_hosts(installed_workspace, tmp_path):
     try:
         yield make
     finally:
-        for hosts in made:
+        for hosts in reversed(made):
             hosts.close()
-    left = _ip('netns', 'list').stdout
+    left = _namespaces()
     assert not any(name in left for hosts in made for name in hosts.names.values()), left
 
 
@@ -294,6 +346,62 @@ def test_static_peers_reach_a_host_behind_a_router(make_hosts):
     assert report['cloud'] == FULL_CLOUD, report
     assert report['answer']['success'], report
     assert node.poll() is None, node.log_path.read_text(errors='replace')
+
+
+#: Makes Hosts in a process of its own, prints their names, waits in them (argv[1]: a folder).
+HOLD_NAMESPACES = f'''
+import sys, time
+from pathlib import Path
+sys.path.insert(0, {str(Path(__file__).resolve().parent)!r})
+from test_two_hosts import Hosts
+hosts = Hosts(Path(sys.argv[1]))
+try:
+    hosts.start('A', '', 'sleep', '120', name='sleep')
+    print(' '.join(hosts.names.values()), flush=True)
+    time.sleep(120)
+finally:
+    hosts.close()
+'''
+
+
+@pytest.mark.parametrize('signum', ENDING_SIGNALS)
+def test_a_run_ended_by_a_signal_deletes_its_namespaces(tmp_path, signum):
+    # SIGTERM (timeout, a cancelled CI job) ended pytest at once: both namespaces stayed, and
+    # sim_bridge kept running in one of them
+    if os.geteuid() != 0 or shutil.which('ip') is None:
+        pytest.skip('network namespaces need root and ip (iproute2)')
+    held = subprocess.Popen([sys.executable, '-c', HOLD_NAMESPACES, str(tmp_path)],
+                            stdout=subprocess.PIPE, text=True)
+    names = held.stdout.readline().split()
+    try:
+        assert len(names) == 2, names
+        assert set(names) <= _namespaces()
+        held.send_signal(signum)
+        held.wait(timeout=60)
+        assert not set(names) & _namespaces()
+    finally:
+        if held.poll() is None:
+            held.kill()
+            held.wait(timeout=30)
+        for ns in names:
+            _delete_namespace(ns)
+
+
+def test_namespaces_of_a_run_that_is_gone_are_deleted():
+    if os.geteuid() != 0 or shutil.which('ip') is None:
+        pytest.skip('network namespaces need root and ip (iproute2)')
+    gone = subprocess.Popen(['true'])
+    gone.wait()
+    stale, live = f'{NAMESPACE_PREFIX}a_{gone.pid}', f'{NAMESPACE_PREFIX}a_{os.getpid()}'
+    try:
+        _ip('netns', 'add', stale)
+        _ip('netns', 'add', live)
+        _delete_stale_namespaces()
+        left = _namespaces()
+        assert stale not in left and live in left, left
+    finally:
+        _delete_namespace(stale)
+        _delete_namespace(live)
 
 
 def _shell(script, **env):
