@@ -13,6 +13,7 @@ set +u
 source "$WS/env.sh"
 set -u
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
+unset ROS_STATIC_PEERS  # unicast discovery to them whatever the range
 echo "[demo] ROS_DOMAIN_ID=$ROS_DOMAIN_ID, discovery on loopback; running for $DURATION s"
 python "$WS/tools/launch_runner.py" "$WS/launch/scene_graph.launch.yaml" &
 RUNNER=$!

@@ -9,6 +9,9 @@ set +u
 source "$WS/env.sh"
 set -u
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
+# the rmw sends unicast discovery to static peers whatever the range (even if env.sh kept
+# them under HH_NETWORK=subnet): the tests name none
+unset ROS_STATIC_PEERS
 # A domain of this run's own (50-99), so that parallel runs do not hear each other.
 export ROS_DOMAIN_ID="${HH_TEST_DOMAIN_ID:-$(( 50 + RANDOM % 50 ))}"
 # One BLAS thread per process: the tests start several processes on 2 cores, and

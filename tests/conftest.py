@@ -15,6 +15,7 @@ from graph_testing import LAUNCH, WORKSPACE, LaunchedGraph  # noqa: E402
 def pytest_configure(config):
     # Discovery never leaves loopback, whoever runs the tests.
     os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    os.environ.pop('ROS_STATIC_PEERS', None)  # unicast discovery to them whatever the range
     os.environ.setdefault('ROS_DOMAIN_ID', str(50 + os.getpid() % 50))
 
 

@@ -445,6 +445,7 @@ def run(opts) -> int:
     from placing_node.conversion import points_to_cloud
 
     os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    os.environ.pop('ROS_STATIC_PEERS', None)  # unicast discovery to them whatever the range
     # one generator per stream of draws, so that each service's requests follow from the seed
     rng = {name: np.random.default_rng([opts.seed, i]) for i, name in
            enumerate(('generate_scene', 'arrange_objects', 'anticipate', 'plan_placements'), start=2)}
