@@ -224,6 +224,7 @@ class PerceptionNode(Node):
         self._dropped = 0
         self._wake = threading.Condition()
         self._running = True
+        self._stopping = False
         self._worker = threading.Thread(target=self._work, name='segmentation', daemon=True)
         self._worker.start()
         self.get_logger().info(f'segmenting camera/depth/points into segments '
@@ -290,13 +291,20 @@ class PerceptionNode(Node):
             self._markers.publish(segments_to_markers(points, labels, msg.header,
                                                       stride=self.config.marker_stride))
 
+    def on_stop_requested(self):
+        """The node is stopping (``run_node``): no pose message is taken any more, so the
+        cloud in flight does not wait for its own pose, and is not warned about it."""
+        self._stopping = True
+
     def _viewpoint(self, header) -> np.ndarray:
         """The camera position of the cloud of ``header``: its pose, else ``sensor_position``."""
+        stopping = self._stopping
         match = self._poses.lookup(header.frame_id, _stamp_ns(header.stamp),
-                                   POSE_TOLERANCE_S, POSE_WAIT_S)
+                                   POSE_TOLERANCE_S, 0.0 if stopping else POSE_WAIT_S)
         if match is None:
             return np.asarray(self.config.sensor_position, dtype=np.float64)
-        if abs(match.offset_s) > POSE_TOLERANCE_S:
+        # self._stopping again: the stop may have come during the wait
+        if abs(match.offset_s) > POSE_TOLERANCE_S and not self._stopping:
             self.get_logger().warning(
                 f'camera/pose: no pose within {POSE_TOLERANCE_S * 1e3:.0f} ms of the cloud '
                 f'(the nearest is {match.offset_s:+.3f} s from its stamp); using it',

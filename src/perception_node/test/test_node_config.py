@@ -207,3 +207,33 @@ def test_a_stamp_before_1970_is_an_ordinary_stamp():
             perception.destroy_node()
     finally:
         rclpy.try_shutdown()
+
+
+def test_at_a_stop_the_cloud_in_flight_does_not_wait_for_its_pose():
+    # no pose message is taken once the node stops: the last cloud waited 0.2 s for its own
+    # pose and was warned 'no pose within 20 ms' (seen in 1 of 3 demo runs, at the stop)
+    import time
+
+    import rclpy
+    from geometry_msgs.msg import PoseStamped
+    from rclpy.time import Time as RosTime
+    from std_msgs.msg import Header
+
+    rclpy.init()
+    try:
+        perception = node.PerceptionNode()
+        try:
+            pose = PoseStamped(header=Header(frame_id='world', stamp=RosTime(seconds=10).to_msg()))
+            pose.pose.position.x = 0.5
+            perception._on_pose(pose)
+            warnings = []
+            perception.get_logger().warning = lambda *a, **k: warnings.append(a)
+            later = Header(frame_id='world', stamp=RosTime(seconds=11).to_msg())
+            perception.on_stop_requested()
+            started = time.monotonic()
+            assert perception._viewpoint(later).tolist() == [0.5, 0.0, 0.0]
+            assert time.monotonic() - started < 0.1 and warnings == []
+        finally:
+            perception.destroy_node()
+    finally:
+        rclpy.try_shutdown()
